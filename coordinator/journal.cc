@@ -38,7 +38,10 @@ CREATE TABLE IF NOT EXISTS episodes(
   worker_id TEXT,
   lease_expires REAL NOT NULL DEFAULT 0,
   failure TEXT NOT NULL DEFAULT '');
-CREATE INDEX IF NOT EXISTS episodes_by_status ON episodes(status, sweep_id, priority, seq);
+-- Lease order (priority DESC, seq) is the index order, so a lease reads one entry.
+DROP INDEX IF EXISTS episodes_by_status;
+CREATE INDEX IF NOT EXISTS episodes_by_lease_order
+  ON episodes(status, sweep_id, priority DESC, seq);
 CREATE INDEX IF NOT EXISTS episodes_by_lease ON episodes(lease_id);
 CREATE TABLE IF NOT EXISTS results(
   episode_id TEXT PRIMARY KEY,
@@ -53,13 +56,78 @@ CREATE TABLE IF NOT EXISTS reports(
   PRIMARY KEY(sweep_id, format));
 )sql";
 
-// A prepared statement that finalizes itself.
+}  // namespace
+
+namespace journal_internal {
+
+// The journal runs the same few statements for every lease and report; preparing each one
+// anew cost more than running it, so they are prepared once per connection. A statement
+// already in use (the same SQL nested in itself) is prepared afresh and finalized after use.
+class StatementCache {
+ public:
+  explicit StatementCache(sqlite3* db) : db_(db) {}
+  ~StatementCache() {
+    for (auto& [sql, entry] : cached_) sqlite3_finalize(entry.stmt);
+  }
+  sqlite3* db() const { return db_; }
+
+  sqlite3_stmt* Acquire(const char* sql, int* rc) {
+    auto [it, inserted] = cached_.try_emplace(sql);
+    if (inserted) {
+      *rc = sqlite3_prepare_v3(db_, sql, -1, SQLITE_PREPARE_PERSISTENT, &it->second.stmt,
+                               nullptr);
+      if (*rc != SQLITE_OK) {
+        sqlite3_finalize(it->second.stmt);
+        cached_.erase(it);
+        return nullptr;
+      }
+    } else if (it->second.in_use) {
+      sqlite3_stmt* fresh = nullptr;
+      *rc = sqlite3_prepare_v2(db_, sql, -1, &fresh, nullptr);
+      return fresh;
+    }
+    *rc = SQLITE_OK;
+    it->second.in_use = true;
+    by_stmt_[it->second.stmt] = sql;
+    return it->second.stmt;
+  }
+
+  void Release(sqlite3_stmt* stmt) {
+    if (stmt == nullptr) return;
+    auto it = by_stmt_.find(stmt);
+    if (it == by_stmt_.end()) {
+      sqlite3_finalize(stmt);
+      return;
+    }
+    sqlite3_reset(stmt);
+    sqlite3_clear_bindings(stmt);
+    cached_[it->second].in_use = false;
+    by_stmt_.erase(it);
+  }
+
+ private:
+  struct Entry {
+    sqlite3_stmt* stmt = nullptr;
+    bool in_use = false;
+  };
+  sqlite3* db_;
+  std::map<const char*, Entry> cached_;  // Keyed by the SQL literal's address.
+  std::map<sqlite3_stmt*, const char*> by_stmt_;
+};
+
+}  // namespace journal_internal
+
+namespace {
+
+using journal_internal::StatementCache;
+
+// One statement of the cache below, reset and unbound when the Stmt goes out of scope.
 class Stmt {
  public:
-  Stmt(sqlite3* db, const char* sql) : db_(db) {
-    rc_ = sqlite3_prepare_v2(db, sql, -1, &stmt_, nullptr);
+  Stmt(StatementCache& cache, const char* sql) : cache_(cache), db_(cache.db()) {
+    stmt_ = cache_.Acquire(sql, &rc_);
   }
-  ~Stmt() { sqlite3_finalize(stmt_); }
+  ~Stmt() { cache_.Release(stmt_); }
   bool ok() const { return rc_ == SQLITE_OK; }
   Stmt& Bind(int i, const std::string& v) {
     sqlite3_bind_text(stmt_, i, v.data(), static_cast<int>(v.size()), SQLITE_TRANSIENT);
@@ -96,6 +164,7 @@ class Stmt {
   }
 
  private:
+  StatementCache& cache_;
   sqlite3* db_;
   sqlite3_stmt* stmt_ = nullptr;
   int rc_;
@@ -153,7 +222,7 @@ absl::StatusOr<std::unique_ptr<Journal>> Journal::Open(const std::string& path) 
     if (absl::Status s = journal->Exec(pragma); !s.ok()) return s;
   }
   if (absl::Status s = journal->Exec(kSchema); !s.ok()) return s;
-  Stmt get(db, "SELECT value FROM meta WHERE key='schema_version'");
+  Stmt get(*journal->statements_, "SELECT value FROM meta WHERE key='schema_version'");
   if (get.Step() == SQLITE_ROW) {
     const std::string version = get.Text(0);
     if (version != std::to_string(kSchemaVersion)) {
@@ -162,17 +231,18 @@ absl::StatusOr<std::unique_ptr<Journal>> Journal::Open(const std::string& path) 
                        kSchemaVersion));
     }
   } else {
-    Stmt put(db, "INSERT INTO meta(key, value) VALUES('schema_version', ?)");
+    Stmt put(*journal->statements_, "INSERT INTO meta(key, value) VALUES('schema_version', ?)");
     put.Bind(1, std::to_string(kSchemaVersion));
     if (put.Step() != SQLITE_DONE) return put.Error("schema version");
   }
   return journal;
 }
 
-Journal::Journal(sqlite3* db) : db_(db) {}
+Journal::Journal(sqlite3* db) : db_(db), statements_(std::make_unique<journal_internal::StatementCache>(db)) {}
 
 Journal::~Journal() {
   absl::MutexLock lock(&mu_);
+  statements_.reset();
   sqlite3_close(db_);
 }
 
@@ -190,20 +260,20 @@ absl::Status Journal::CreateSweep(const std::string& sweep_id, const v1::SweepSp
                                   const std::vector<v1::EpisodeSpec>& episodes, double now) {
   absl::MutexLock lock(&mu_);
   return InTransaction(db_, [&]() -> absl::Status {
-    Stmt exists(db_, "SELECT 1 FROM sweeps WHERE sweep_id=?");
+    Stmt exists(*statements_, "SELECT 1 FROM sweeps WHERE sweep_id=?");
     exists.Bind(1, sweep_id);
     if (exists.Step() == SQLITE_ROW) {
       return absl::AlreadyExistsError(absl::StrCat("sweep ", sweep_id, " exists"));
     }
-    Stmt seq(db_, "SELECT COALESCE(MAX(seq), 0) + 1 FROM sweeps");
+    Stmt seq(*statements_, "SELECT COALESCE(MAX(seq), 0) + 1 FROM sweeps");
     seq.Step();
-    Stmt ins(db_,
+    Stmt ins(*statements_,
              "INSERT INTO sweeps(sweep_id, seq, spec, state, submitted_at) VALUES(?,?,?,?,?)");
     ins.Bind(1, sweep_id).Bind(2, seq.Int(0)).BindBlob(3, spec.SerializeAsString());
     ins.Bind(4, static_cast<int64_t>(v1::SWEEP_RUNNING)).Bind(5, now);
     if (ins.Step() != SQLITE_DONE) return ins.Error("insert sweep");
     for (size_t i = 0; i < episodes.size(); ++i) {
-      Stmt e(db_, "INSERT INTO episodes(episode_id, sweep_id, seq, spec, status, priority) "
+      Stmt e(*statements_, "INSERT INTO episodes(episode_id, sweep_id, seq, spec, status, priority) "
                   "VALUES(?,?,?,?,?,?)");
       e.Bind(1, episodes[i].episode_id()).Bind(2, sweep_id).Bind(3, static_cast<int64_t>(i));
       e.BindBlob(4, episodes[i].SerializeAsString()).Bind(5, static_cast<int64_t>(kPending));
@@ -225,7 +295,7 @@ absl::StatusOr<SweepRow> Journal::GetSweep(const std::string& sweep_id) {
 
 absl::StatusOr<std::vector<SweepRow>> Journal::ListSweeps() {
   absl::MutexLock lock(&mu_);
-  Stmt q(db_, "SELECT sweep_id, spec, state, submitted_at, finished_at FROM sweeps ORDER BY seq");
+  Stmt q(*statements_, "SELECT sweep_id, spec, state, submitted_at, finished_at FROM sweeps ORDER BY seq");
   std::vector<SweepRow> rows;
   while (q.Step() == SQLITE_ROW) {
     SweepRow row;
@@ -245,8 +315,14 @@ absl::StatusOr<SweepCounts> Journal::Counts(const std::string& sweep_id) {
 }
 
 absl::StatusOr<SweepCounts> Journal::CountsLocked(const std::string& sweep_id) {
-  Stmt q(db_, "SELECT status, COUNT(*) FROM episodes WHERE sweep_id=? GROUP BY status");
-  q.Bind(1, sweep_id);
+  // One range of the status index per status, instead of a scan of every sweep's episodes.
+  Stmt q(*statements_, "SELECT status, COUNT(*) FROM episodes WHERE status IN (?,?,?,?,?) "
+                       "AND sweep_id=? GROUP BY status");
+  int i = 1;
+  for (int status : {kPending, kRunning, kDone, kFailed, kCancelled}) {
+    q.Bind(i++, static_cast<int64_t>(status));
+  }
+  q.Bind(i, sweep_id);
   SweepCounts c;
   while (q.Step() == SQLITE_ROW) {
     const int n = static_cast<int>(q.Int(1));
@@ -268,7 +344,7 @@ absl::StatusOr<std::vector<LeaseRow>> Journal::Lease(const std::string& worker_i
   return InTransaction(db_, [&]() -> absl::StatusOr<std::vector<LeaseRow>> {
     // Expired leases: the attempt is lost. Re-queue, or fail past the attempt limit.
     {
-      Stmt expired(db_,
+      Stmt expired(*statements_,
                    "SELECT e.episode_id, e.attempts, s.spec FROM episodes e JOIN sweeps s "
                    "USING(sweep_id) WHERE e.status=? AND e.lease_expires < ?");
       expired.Bind(1, static_cast<int64_t>(kRunning)).Bind(2, now);
@@ -279,13 +355,13 @@ absl::StatusOr<std::vector<LeaseRow>> Journal::Lease(const std::string& worker_i
         changes.emplace_back(expired.Text(0), expired.Int(1) >= MaxAttempts(spec));
       }
       for (const auto& [episode_id, give_up] : changes) {
-        Stmt u(db_, "UPDATE episodes SET status=?, lease_id=NULL, failure=? WHERE episode_id=?");
+        Stmt u(*statements_, "UPDATE episodes SET status=?, lease_id=NULL, failure=? WHERE episode_id=?");
         u.Bind(1, static_cast<int64_t>(give_up ? kFailed : kPending));
         u.Bind(2, std::string(give_up ? "lease expired on every attempt" : "lease expired"));
         u.Bind(3, episode_id);
         if (u.Step() != SQLITE_DONE) return u.Error("expire lease");
         if (give_up) {
-          Stmt spec_q(db_, "SELECT spec, sweep_id, seq, attempts FROM episodes WHERE episode_id=?");
+          Stmt spec_q(*statements_, "SELECT spec, sweep_id, seq, attempts FROM episodes WHERE episode_id=?");
           spec_q.Bind(1, episode_id);
           spec_q.Step();
           v1::EpisodeResult failed;
@@ -294,7 +370,7 @@ absl::StatusOr<std::vector<LeaseRow>> Journal::Lease(const std::string& worker_i
           failed.set_status(v1::EPISODE_FAILED);
           failed.set_failure_reason("lease expired on every attempt (worker lost)");
           failed.set_attempts(static_cast<int>(spec_q.Int(3)));
-          Stmt r(db_, "INSERT OR IGNORE INTO results(episode_id, sweep_id, seq, result) "
+          Stmt r(*statements_, "INSERT OR IGNORE INTO results(episode_id, sweep_id, seq, result) "
                       "VALUES(?,?,?,?)");
           r.Bind(1, episode_id).Bind(2, spec_q.Text(1)).Bind(3, spec_q.Int(2));
           r.BindBlob(4, failed.SerializeAsString());
@@ -305,14 +381,16 @@ absl::StatusOr<std::vector<LeaseRow>> Journal::Lease(const std::string& worker_i
     // Round-robin over running sweeps, oldest first, one episode per sweep per round.
     std::vector<std::string> sweeps;
     {
-      Stmt q(db_, "SELECT DISTINCT e.sweep_id, s.seq FROM episodes e JOIN sweeps s "
-                  "USING(sweep_id) WHERE e.status=? AND s.state=? ORDER BY s.seq");
-      q.Bind(1, static_cast<int64_t>(kPending)).Bind(2, static_cast<int64_t>(v1::SWEEP_RUNNING));
+      // Per sweep, one index probe: a join from the pending episodes would visit every one.
+      Stmt q(*statements_, "SELECT s.sweep_id FROM sweeps s WHERE s.state=? AND EXISTS("
+                           "SELECT 1 FROM episodes e WHERE e.status=? AND e.sweep_id=s.sweep_id) "
+                           "ORDER BY s.seq");
+      q.Bind(1, static_cast<int64_t>(v1::SWEEP_RUNNING)).Bind(2, static_cast<int64_t>(kPending));
       while (q.Step() == SQLITE_ROW) sweeps.push_back(q.Text(0));
     }
     std::map<std::string, std::vector<std::pair<std::string, std::string>>> queue;
     for (const std::string& sweep : sweeps) {
-      Stmt q(db_, "SELECT episode_id, spec FROM episodes WHERE sweep_id=? AND status=? "
+      Stmt q(*statements_, "SELECT episode_id, spec FROM episodes WHERE sweep_id=? AND status=? "
                   "ORDER BY priority DESC, seq LIMIT ?");
       q.Bind(1, sweep).Bind(2, static_cast<int64_t>(kPending)).Bind(3, static_cast<int64_t>(max));
       while (q.Step() == SQLITE_ROW) queue[sweep].emplace_back(q.Text(0), q.Blob(1));
@@ -327,7 +405,7 @@ absl::StatusOr<std::vector<LeaseRow>> Journal::Lease(const std::string& worker_i
         if (k >= queue[sweep].size()) continue;
         any = true;
         const auto& [episode_id, blob] = queue[sweep][k++];
-        Stmt u(db_, "UPDATE episodes SET status=?, attempts=attempts+1, worker_id=?, "
+        Stmt u(*statements_, "UPDATE episodes SET status=?, attempts=attempts+1, worker_id=?, "
                     "lease_expires=?, lease_id=episode_id || '-a' || (attempts+1) "
                     "WHERE episode_id=? RETURNING lease_id, attempts");
         u.Bind(1, static_cast<int64_t>(kRunning)).Bind(2, worker_id).Bind(3, now + ttl_s);
@@ -354,7 +432,7 @@ absl::StatusOr<std::vector<std::string>> Journal::Heartbeat(
   return InTransaction(db_, [&]() -> absl::StatusOr<std::vector<std::string>> {
     std::vector<std::string> lost;
     for (const std::string& lease_id : lease_ids) {
-      Stmt u(db_, "UPDATE episodes SET lease_expires=? WHERE lease_id=? AND status=? AND "
+      Stmt u(*statements_, "UPDATE episodes SET lease_expires=? WHERE lease_id=? AND status=? AND "
                   "worker_id=?");
       u.Bind(1, now + ttl_s).Bind(2, lease_id).Bind(3, static_cast<int64_t>(kRunning));
       u.Bind(4, worker_id);
@@ -370,7 +448,7 @@ absl::StatusOr<CommitOutcome> Journal::Commit(const std::string& lease_id,
   (void)now;
   absl::MutexLock lock(&mu_);
   return InTransaction(db_, [&]() -> absl::StatusOr<CommitOutcome> {
-    Stmt q(db_, "SELECT e.sweep_id, e.seq, e.status, e.lease_id, e.attempts, s.spec "
+    Stmt q(*statements_, "SELECT e.sweep_id, e.seq, e.status, e.lease_id, e.attempts, s.spec "
                 "FROM episodes e JOIN sweeps s USING(sweep_id) WHERE e.episode_id=?");
     q.Bind(1, result.episode_id());
     if (q.Step() != SQLITE_ROW) return CommitOutcome::kUnknownLease;
@@ -389,11 +467,11 @@ absl::StatusOr<CommitOutcome> Journal::Commit(const std::string& lease_id,
       // deterministic, so the first result to arrive is the result.
       v1::EpisodeResult stored = result;
       stored.set_attempts(static_cast<int>(attempts));
-      Stmt r(db_, "INSERT INTO results(episode_id, sweep_id, seq, result) VALUES(?,?,?,?)");
+      Stmt r(*statements_, "INSERT INTO results(episode_id, sweep_id, seq, result) VALUES(?,?,?,?)");
       r.Bind(1, result.episode_id()).Bind(2, sweep_id).Bind(3, seq);
       r.BindBlob(4, stored.SerializeAsString());
       if (r.Step() != SQLITE_DONE) return r.Error("insert result");
-      Stmt u(db_, "UPDATE episodes SET status=?, lease_id=NULL WHERE episode_id=?");
+      Stmt u(*statements_, "UPDATE episodes SET status=?, lease_id=NULL WHERE episode_id=?");
       u.Bind(1, static_cast<int64_t>(kDone)).Bind(2, result.episode_id());
       if (u.Step() != SQLITE_DONE) return u.Error("close lease");
       return CommitOutcome::kAccepted;
@@ -405,12 +483,12 @@ absl::StatusOr<CommitOutcome> Journal::Commit(const std::string& lease_id,
       v1::EpisodeResult stored = result;
       stored.set_status(v1::EPISODE_FAILED);
       stored.set_attempts(static_cast<int>(attempts));
-      Stmt r(db_, "INSERT INTO results(episode_id, sweep_id, seq, result) VALUES(?,?,?,?)");
+      Stmt r(*statements_, "INSERT INTO results(episode_id, sweep_id, seq, result) VALUES(?,?,?,?)");
       r.Bind(1, result.episode_id()).Bind(2, sweep_id).Bind(3, seq);
       r.BindBlob(4, stored.SerializeAsString());
       if (r.Step() != SQLITE_DONE) return r.Error("insert failed result");
     }
-    Stmt u(db_, "UPDATE episodes SET status=?, lease_id=NULL, failure=? WHERE episode_id=?");
+    Stmt u(*statements_, "UPDATE episodes SET status=?, lease_id=NULL, failure=? WHERE episode_id=?");
     u.Bind(1, static_cast<int64_t>(give_up ? kFailed : kPending)).Bind(2, result.failure_reason());
     u.Bind(3, result.episode_id());
     if (u.Step() != SQLITE_DONE) return u.Error("record attempt");
@@ -421,17 +499,17 @@ absl::StatusOr<CommitOutcome> Journal::Commit(const std::string& lease_id,
 absl::StatusOr<int> Journal::Cancel(const std::string& sweep_id, double now) {
   absl::MutexLock lock(&mu_);
   return InTransaction(db_, [&]() -> absl::StatusOr<int> {
-    Stmt exists(db_, "SELECT state FROM sweeps WHERE sweep_id=?");
+    Stmt exists(*statements_, "SELECT state FROM sweeps WHERE sweep_id=?");
     exists.Bind(1, sweep_id);
     if (exists.Step() != SQLITE_ROW) {
       return absl::NotFoundError(absl::StrCat("unknown sweep id '", sweep_id, "'"));
     }
-    Stmt u(db_, "UPDATE episodes SET status=? WHERE sweep_id=? AND status=?");
+    Stmt u(*statements_, "UPDATE episodes SET status=? WHERE sweep_id=? AND status=?");
     u.Bind(1, static_cast<int64_t>(kCancelled)).Bind(2, sweep_id);
     u.Bind(3, static_cast<int64_t>(kPending));
     if (u.Step() != SQLITE_DONE) return u.Error("cancel");
     const int n = sqlite3_changes(db_);
-    Stmt s(db_, "UPDATE sweeps SET state=?, finished_at=? WHERE sweep_id=? AND state=?");
+    Stmt s(*statements_, "UPDATE sweeps SET state=?, finished_at=? WHERE sweep_id=? AND state=?");
     s.Bind(1, static_cast<int64_t>(v1::SWEEP_CANCELLED)).Bind(2, now).Bind(3, sweep_id);
     s.Bind(4, static_cast<int64_t>(v1::SWEEP_RUNNING));
     if (s.Step() != SQLITE_DONE) return s.Error("cancel sweep");
@@ -444,7 +522,7 @@ absl::StatusOr<bool> Journal::FinishIfComplete(const std::string& sweep_id, doub
   absl::StatusOr<SweepCounts> c = CountsLocked(sweep_id);
   if (!c.ok()) return c.status();
   if (c->pending > 0 || c->running > 0) return false;
-  Stmt s(db_, "UPDATE sweeps SET state=?, finished_at=? WHERE sweep_id=? AND state=?");
+  Stmt s(*statements_, "UPDATE sweeps SET state=?, finished_at=? WHERE sweep_id=? AND state=?");
   s.Bind(1, static_cast<int64_t>(v1::SWEEP_DONE)).Bind(2, now).Bind(3, sweep_id);
   s.Bind(4, static_cast<int64_t>(v1::SWEEP_RUNNING));
   if (s.Step() != SQLITE_DONE) return s.Error("finish sweep");
@@ -453,7 +531,7 @@ absl::StatusOr<bool> Journal::FinishIfComplete(const std::string& sweep_id, doub
 
 absl::StatusOr<std::vector<v1::EpisodeSpec>> Journal::Episodes(const std::string& sweep_id) {
   absl::MutexLock lock(&mu_);
-  Stmt q(db_, "SELECT spec FROM episodes WHERE sweep_id=? ORDER BY seq");
+  Stmt q(*statements_, "SELECT spec FROM episodes WHERE sweep_id=? ORDER BY seq");
   q.Bind(1, sweep_id);
   std::vector<v1::EpisodeSpec> out;
   while (q.Step() == SQLITE_ROW) {
@@ -466,7 +544,7 @@ absl::StatusOr<std::vector<v1::EpisodeSpec>> Journal::Episodes(const std::string
 
 absl::StatusOr<std::vector<v1::EpisodeResult>> Journal::Results(const std::string& sweep_id) {
   absl::MutexLock lock(&mu_);
-  Stmt q(db_, "SELECT result FROM results WHERE sweep_id=? ORDER BY seq");
+  Stmt q(*statements_, "SELECT result FROM results WHERE sweep_id=? ORDER BY seq");
   q.Bind(1, sweep_id);
   std::vector<v1::EpisodeResult> out;
   while (q.Step() == SQLITE_ROW) {
@@ -480,7 +558,7 @@ absl::StatusOr<std::vector<v1::EpisodeResult>> Journal::Results(const std::strin
 absl::Status Journal::PutReport(const std::string& sweep_id, const std::string& format,
                                 const std::string& content) {
   absl::MutexLock lock(&mu_);
-  Stmt s(db_, "INSERT OR REPLACE INTO reports(sweep_id, format, content) VALUES(?,?,?)");
+  Stmt s(*statements_, "INSERT OR REPLACE INTO reports(sweep_id, format, content) VALUES(?,?,?)");
   s.Bind(1, sweep_id).Bind(2, format).BindBlob(3, content);
   if (s.Step() != SQLITE_DONE) return s.Error("store report");
   return absl::OkStatus();
@@ -489,7 +567,7 @@ absl::Status Journal::PutReport(const std::string& sweep_id, const std::string& 
 absl::StatusOr<std::string> Journal::GetReport(const std::string& sweep_id,
                                                const std::string& format) {
   absl::MutexLock lock(&mu_);
-  Stmt q(db_, "SELECT content FROM reports WHERE sweep_id=? AND format=?");
+  Stmt q(*statements_, "SELECT content FROM reports WHERE sweep_id=? AND format=?");
   q.Bind(1, sweep_id).Bind(2, format);
   if (q.Step() != SQLITE_ROW) {
     return absl::NotFoundError(

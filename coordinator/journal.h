@@ -24,6 +24,10 @@ struct sqlite3;
 
 namespace uavfarm::coordinator {
 
+namespace journal_internal {
+class StatementCache;  // Prepared statements of one connection (journal.cc).
+}  // namespace journal_internal
+
 // Counts of a sweep's episodes by status.
 struct SweepCounts {
   int total = 0;
@@ -123,6 +127,7 @@ class Journal {
 
   absl::Mutex mu_;
   sqlite3* db_ ABSL_GUARDED_BY(mu_);
+  std::unique_ptr<journal_internal::StatementCache> statements_ ABSL_GUARDED_BY(mu_);
 };
 
 }  // namespace uavfarm::coordinator
