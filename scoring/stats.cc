@@ -44,11 +44,30 @@ absl::Status CheckBootstrap(const BootstrapOptions& options) {
   return CheckConfidence(options.confidence);
 }
 
+// QuantileOfSorted(sorted, q) for `values` in any order, with `values` partly reordered: only
+// the two order statistics it reads are put in place (elements before `from` are already
+// the smallest, in any order). A full sort of 10 000 resample means cost more than drawing them.
+double QuantileOfUnsorted(std::vector<double>& values, size_t from, double q) {
+  const double position = std::min(1.0, std::max(0.0, q)) * static_cast<double>(values.size() - 1);
+  const size_t below = static_cast<size_t>(std::floor(position));
+  std::nth_element(values.begin() + static_cast<long>(std::min(from, below)),
+                   values.begin() + static_cast<long>(below), values.end());
+  const size_t above = std::min(below + 1, values.size() - 1);
+  const double next = above == below
+                          ? values[below]
+                          : *std::min_element(values.begin() + static_cast<long>(above), values.end());
+  const double pair[2] = {values[below], next};
+  const double fraction = position - static_cast<double>(below);
+  const double at = QuantileOfSorted(absl::MakeConstSpan(pair, 2), fraction);
+  return at;
+}
+
 Interval PercentileInterval(std::vector<double> statistics, double confidence) {
-  std::sort(statistics.begin(), statistics.end());
   const double alpha = 1 - confidence;
-  return Interval{QuantileOfSorted(statistics, alpha / 2),
-                  QuantileOfSorted(statistics, 1 - alpha / 2)};
+  const double n1 = static_cast<double>(statistics.size() - 1);
+  const double lo = QuantileOfUnsorted(statistics, 0, alpha / 2);
+  const size_t lo_index = static_cast<size_t>(std::floor(std::max(0.0, alpha / 2) * n1));
+  return Interval{lo, QuantileOfUnsorted(statistics, lo_index, 1 - alpha / 2)};
 }
 
 // Continued fraction for the regularized incomplete beta function (modified Lentz).
@@ -232,8 +251,15 @@ absl::StatusOr<Interval> BootstrapMeanInterval(absl::Span<const double> values, 
   absl::Status status = CheckValues(values, "bootstrap interval", 1);
   if (status.ok()) status = CheckBootstrap(options);
   if (!status.ok()) return status;
-  SeededIndexSampler sampler(seed);
   const uint64_t n = values.size();
+  if (std::all_of(values.begin(), values.end(), [&](double v) { return v == values[0]; })) {
+    // Every resample is the same multiset, so its mean is the interval (no draws needed).
+    double sum = 0;
+    for (uint64_t k = 0; k < n; ++k) sum += values[0];
+    const double mean = sum / static_cast<double>(n);
+    return Interval{mean, mean};
+  }
+  SeededIndexSampler sampler(seed);
   std::vector<double> means(options.resamples);
   for (double& mean : means) {
     double sum = 0;
@@ -260,8 +286,20 @@ absl::StatusOr<Interval> ClusterBootstrapMeanInterval(
   }
   absl::Status status = CheckBootstrap(options);
   if (!status.ok()) return status;
-  SeededIndexSampler sampler(seed);
   const uint64_t k = clusters.size();
+  bool all_alike = true;
+  for (uint64_t c = 1; c < k; ++c) all_alike &= sums[c] == sums[0] && sizes[c] == sizes[0];
+  if (all_alike) {
+    // Every resample draws k copies of the same cluster: one mean, no draws needed.
+    double sum = 0;
+    double count = 0;
+    for (uint64_t draw = 0; draw < k; ++draw) {
+      sum += sums[0];
+      count += sizes[0];
+    }
+    return Interval{sum / count, sum / count};
+  }
+  SeededIndexSampler sampler(seed);
   std::vector<double> means(options.resamples);
   for (double& mean : means) {
     double sum = 0;
