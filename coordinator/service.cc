@@ -1,9 +1,7 @@
 #include "coordinator/service.h"
 
 #include <algorithm>
-#include <chrono>
 #include <cstdio>
-#include <thread>
 
 #include "absl/strings/str_cat.h"
 #include "absl/time/clock.h"
@@ -113,6 +111,11 @@ grpc::Status CoordinatorService::WatchSweep(grpc::ServerContext* context,
                                             grpc::ServerWriter<v1::SweepStatus>* writer) {
   std::string last;
   while (!context->IsCancelled() && !shutting_down_) {
+    int64_t seen;
+    {
+      absl::MutexLock lock(&state_mu_);
+      seen = state_changes_;
+    }
     absl::StatusOr<v1::SweepStatus> s = Status(request->sweep_id());
     if (!s.ok()) return ToGrpc(s.status());
     const std::string bytes = s->SerializeAsString();
@@ -121,7 +124,13 @@ grpc::Status CoordinatorService::WatchSweep(grpc::ServerContext* context,
       last = bytes;
     }
     if (s->state() != v1::SWEEP_RUNNING) return grpc::Status::OK;
-    std::this_thread::sleep_for(std::chrono::duration<double>(options_.watch_interval_s));
+    // Progress every interval, but the end of a sweep at once: a client waiting for the
+    // report should not wait for the next tick.
+    absl::MutexLock lock(&state_mu_);
+    const absl::Time next = absl::Now() + absl::Seconds(options_.watch_interval_s);
+    while (state_changes_ == seen && !shutting_down_ && absl::Now() < next) {
+      state_changed_.WaitWithDeadline(&state_mu_, next);
+    }
   }
   return grpc::Status(grpc::StatusCode::CANCELLED, "watch ended");
 }
@@ -131,6 +140,7 @@ grpc::Status CoordinatorService::CancelSweep(grpc::ServerContext*,
                                              v1::CancelSweepResponse* response) {
   absl::StatusOr<int> n = journal_->Cancel(request->sweep_id(), options_.now());
   if (!n.ok()) return ToGrpc(n.status());
+  NoteSweepStateChanged();
   response->set_cancelled(*n);
   return grpc::Status::OK;
 }
@@ -213,7 +223,15 @@ absl::Status CoordinatorService::MaybeFinish(const std::string& sweep_id) {
     if (!results.ok()) return results.status();
     if (absl::Status s = options_.finisher(journal_, *row, *results); !s.ok()) return s;
   }
-  return journal_->FinishIfComplete(sweep_id, options_.now()).status();
+  absl::StatusOr<bool> finished = journal_->FinishIfComplete(sweep_id, options_.now());
+  if (finished.ok() && *finished) NoteSweepStateChanged();
+  return finished.status();
+}
+
+void CoordinatorService::NoteSweepStateChanged() {
+  absl::MutexLock lock(&state_mu_);
+  ++state_changes_;
+  state_changed_.SignalAll();
 }
 
 absl::Status CoordinatorService::FinishPending() {

@@ -60,7 +60,10 @@ class CoordinatorService final : public v1::Coordinator::Service {
   absl::Status FinishPending();
 
   // Stops WatchSweep streams (for shutdown).
-  void Shutdown() { shutting_down_ = true; }
+  void Shutdown() {
+    shutting_down_ = true;
+    NoteSweepStateChanged();
+  }
 
  private:
   // LLM usage and per-worker throughput, kept in memory and rebuilt from results on restart.
@@ -73,6 +76,8 @@ class CoordinatorService final : public v1::Coordinator::Service {
   absl::Status MaybeFinish(const std::string& sweep_id);
   void AddToTally(Tally* tally, const v1::EpisodeResult& result, double now);
   Tally* TallyFor(const std::string& sweep_id) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
+  // Wakes WatchSweep streams early: a sweep finished or was cancelled, or shutdown began.
+  void NoteSweepStateChanged();
 
   Journal* journal_;
   CoordinatorOptions options_;
@@ -80,6 +85,9 @@ class CoordinatorService final : public v1::Coordinator::Service {
   absl::Mutex mu_;
   std::map<std::string, Tally> tallies_ ABSL_GUARDED_BY(mu_);
   absl::Mutex finish_mu_;  // Serialises finishers so a report is written once.
+  absl::Mutex state_mu_;
+  absl::CondVar state_changed_;
+  int64_t state_changes_ ABSL_GUARDED_BY(state_mu_) = 0;
 };
 
 }  // namespace uavfarm::coordinator

@@ -167,6 +167,39 @@ TEST(FarmTest, TwoWorkersCompleteASweepExactlyOnce) {
   EXPECT_EQ(farm.server->journal()->Counts(resp.sweep_id())->done, 20);
 }
 
+TEST(FarmTest, AWatcherSeesTheEndOfASweepAtOnceNotAtItsNextTick) {
+  CoordinatorOptions options;
+  options.watch_interval_s = 60;  // Progress ticks far apart; the end must not wait for one.
+  Farm farm(options);
+  v1::SubmitSweepRequest req;
+  *req.mutable_spec() = SmallSpec(1);
+  v1::SubmitSweepResponse resp;
+  grpc::ClientContext ctx;
+  ASSERT_TRUE(farm.stub->SubmitSweep(&ctx, req, &resp).ok());
+
+  grpc::ClientContext wctx;
+  v1::WatchSweepRequest wreq;
+  wreq.set_sweep_id(resp.sweep_id());
+  auto stream = farm.stub->WatchSweep(&wctx, wreq);
+  v1::SweepStatus first;
+  ASSERT_TRUE(stream->Read(&first));
+  EXPECT_EQ(first.state(), v1::SWEEP_RUNNING);
+
+  SeedRunner runner;
+  worker::PullLoopOptions o = WorkerOptions("w1");
+  o.exit_when_idle = true;
+  worker::PullLoop loop(farm.channel, &runner, o);
+  const absl::Time start = absl::Now();
+  std::thread t([&] { loop.Run(); });
+  v1::SweepStatus status, last;
+  while (stream->Read(&status)) last = status;
+  EXPECT_TRUE(stream->Finish().ok());
+  t.join();
+  EXPECT_EQ(last.state(), v1::SWEEP_DONE);
+  EXPECT_EQ(last.done(), 10);
+  EXPECT_LT(absl::Now() - start, absl::Seconds(30)) << "the watcher waited for its next tick";
+}
+
 TEST(FarmTest, ALostWorkersLeaseExpiresAndAnotherWorkerRedoesIt) {
   CoordinatorOptions options;
   options.lease_ttl_s = 0.6;
