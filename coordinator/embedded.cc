@@ -96,8 +96,7 @@ absl::StatusOr<EmbeddedResult> RunEmbedded(const v1::SweepSpec& input,
       absl::StrCat(result.run_dir, "/journal.db"), "127.0.0.1:0", copts);
   if (!coordinator.ok()) return coordinator.status();
 
-  auto coord_channel =
-      grpc::CreateChannel((*coordinator)->address(), grpc::InsecureChannelCredentials());
+  auto coord_channel = (*coordinator)->InProcessChannel();
   auto stub = v1::Coordinator::NewStub(coord_channel);
   {
     v1::SubmitSweepRequest req;
@@ -114,8 +113,7 @@ absl::StatusOr<EmbeddedResult> RunEmbedded(const v1::SweepSpec& input,
   const int workers = options.workers > 0
                           ? options.workers
                           : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
-  auto gateway_channel =
-      grpc::CreateChannel((*gateway)->grpc_target(), grpc::InsecureChannelCredentials());
+  auto gateway_channel = (*gateway)->InProcessChannel();
   episode::RunnerOptions ropts;
   ropts.worker_id = "embedded";
   std::unique_ptr<episode::EpisodeRunner> runner =

@@ -32,6 +32,7 @@ class CoordinatorServer {
 
   const std::string& address() const { return rpc_->address(); }
   const std::string& health_address() const { return rpc_->health_address(); }
+  std::shared_ptr<grpc::Channel> InProcessChannel() const { return rpc_->InProcessChannel(); }
   CoordinatorService* service() { return service_.get(); }
   Journal* journal() { return journal_.get(); }
   // Reports NOT_SERVING, ends WatchSweep streams, stops accepting calls and waits up to

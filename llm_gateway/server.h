@@ -16,6 +16,7 @@
 #include "llm_gateway/http_front.h"
 
 namespace grpc {
+class Channel;
 class Server;
 class Service;
 }  // namespace grpc
@@ -48,6 +49,8 @@ class GatewayServer {
   int http_port() const { return http_ ? http_->port() : 0; }
   // "127.0.0.1:<port>" style target for grpc::CreateChannel.
   std::string grpc_target() const;
+  // A channel to the gRPC front inside the process (no sockets), for embedded runs.
+  std::shared_ptr<grpc::Channel> InProcessChannel() const;
   Gateway& gateway() { return *gateway_; }
 
   void Stop();

@@ -100,6 +100,10 @@ void EnableHealthAndReflection() {
   (void)done;
 }
 
+std::shared_ptr<grpc::Channel> RpcServer::InProcessChannel() const {
+  return server_->InProcessChannel(grpc::ChannelArguments());
+}
+
 absl::StatusOr<std::unique_ptr<RpcServer>> RpcServer::Start(
     const RpcServerOptions& options, const std::vector<grpc::Service*>& services) {
   EnableHealthAndReflection();

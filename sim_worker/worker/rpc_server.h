@@ -43,6 +43,8 @@ class RpcServer {
   // "host:port" with the bound port ("0.0.0.0" stays as given).
   const std::string& address() const { return address_; }
   const std::string& health_address() const { return health_address_; }
+  // A channel to this server inside the process (no sockets), for clients in the same process.
+  std::shared_ptr<grpc::Channel> InProcessChannel() const;
 
   void SetServing(bool serving);
   void Shutdown(double grace_s);
