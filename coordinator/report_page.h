@@ -14,6 +14,7 @@
 #define UAVFARM_COORDINATOR_REPORT_PAGE_H_
 
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "absl/status/status.h"
@@ -54,6 +55,10 @@ std::string FindRsvgConvert();
 // Converts an SVG file to PNG with rsvg-convert at `program`; Unavailable when it fails.
 absl::Status ConvertSvgToPng(const std::string& program, const std::string& svg_path,
                              const std::string& png_path);
+
+// Converts each (svg, png) pair, several at a time; one status per pair, in order.
+std::vector<absl::Status> ConvertSvgsToPng(
+    const std::string& program, const std::vector<std::pair<std::string, std::string>>& files);
 
 // "2025-03-04 05:06:07 UTC" for journal wall seconds.
 std::string FormatUtc(double unix_seconds);
