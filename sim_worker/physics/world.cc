@@ -38,8 +38,22 @@ double YawDegrees(const Eigen::Quaterniond& q) {
   return WrapDeg360(yaw * 180.0 / M_PI);
 }
 
+// Bullet's default pools hold 4096 contact manifolds and 4096 collision algorithms (a few MB,
+// touched page by page on every world creation); a world here has a ground, one body and a
+// few obstacles. Past the pool Bullet allocates from the heap, so results do not depend on it.
+namespace {
+
+btDefaultCollisionConstructionInfo SmallPools() {
+  btDefaultCollisionConstructionInfo info;
+  info.m_defaultMaxPersistentManifoldPoolSize = 64;
+  info.m_defaultMaxCollisionAlgorithmPoolSize = 64;
+  return info;
+}
+
+}  // namespace
+
 struct World::Bullet {
-  btDefaultCollisionConfiguration config;
+  btDefaultCollisionConfiguration config{SmallPools()};
   btCollisionDispatcher dispatcher{&config};
   btDbvtBroadphase broadphase;
   btSequentialImpulseConstraintSolver solver;
