@@ -5,6 +5,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <future>
 #include <set>
 #include <tuple>
 
@@ -1009,19 +1010,28 @@ absl::StatusOr<Report> BuildReport(const v1::SweepSpec& spec, const std::string&
                   " tokens, $", absl::StrFormat("%.4f", usage.cost_usd), ".");
 
   if (!outcomes.empty()) {
-    Builder b(spec, std::move(outcomes));
-    absl::StatusOr<Table> summary = b.MethodSummary();
-    if (!summary.ok()) return summary.status();
-    report.tables.push_back(*std::move(summary));
+    // The parts only read the outcomes and derive their own seeds, and most of their time is
+    // bootstrap resampling, so they are computed side by side and assembled in a fixed order:
+    // the report is the same as computed one part after another.
+    const Builder b(spec, std::move(outcomes));
+    auto summary = std::async(std::launch::async, [&b] { return b.MethodSummary(); });
+    std::vector<std::future<absl::StatusOr<std::vector<Table>>>> parts;
     for (auto part : {&Builder::TaskSpread, &Builder::FailedByComplexity,
                       &Builder::Configurations, &Builder::Caps, &Builder::Paired}) {
-      absl::StatusOr<std::vector<Table>> tables = (b.*part)();
+      parts.push_back(std::async(std::launch::async, [&b, part] { return (b.*part)(); }));
+    }
+    auto figures = std::async(std::launch::async, [&b] { return b.Figures(); });
+    absl::StatusOr<Table> first = summary.get();
+    if (!first.ok()) return first.status();
+    report.tables.push_back(*std::move(first));
+    for (auto& part : parts) {
+      absl::StatusOr<std::vector<Table>> tables = part.get();
       if (!tables.ok()) return tables.status();
       for (Table& t : *tables) report.tables.push_back(std::move(t));
     }
-    absl::StatusOr<std::vector<Figure>> figures = b.Figures();
-    if (!figures.ok()) return figures.status();
-    report.figures = *std::move(figures);
+    absl::StatusOr<std::vector<Figure>> drawn = figures.get();
+    if (!drawn.ok()) return drawn.status();
+    report.figures = *std::move(drawn);
   }
   if (extras.eval_accuracy != nullptr) {
     absl::StatusOr<Table> t = EvalAccuracyTable(*extras.eval_accuracy);
