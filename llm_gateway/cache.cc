@@ -5,6 +5,7 @@
 
 #include "absl/cleanup/cleanup.h"
 #include "absl/strings/str_cat.h"
+#include "llm_gateway/log.h"
 
 namespace uavfarm::gateway {
 namespace {
@@ -80,7 +81,7 @@ absl::StatusOr<std::unique_ptr<ResponseCache>> ResponseCache::Open(const std::st
       OpenDb(path, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_FULLMUTEX);
   if (!db.ok()) return db.status();
   std::unique_ptr<ResponseCache> cache(new ResponseCache(*db));
-  absl::MutexLock lock(&cache->mu_);
+  absl::MutexLock lock(&cache->db_mu_);
   // WAL lets other processes read while the gateway writes; NORMAL sync is durable across
   // process crashes, which is what losing a cached response would cost (a repeat call).
   if (!path.empty()) {
@@ -94,18 +95,83 @@ absl::StatusOr<std::unique_ptr<ResponseCache>> ResponseCache::Open(const std::st
       !s.ok()) {
     return s;
   }
+  if (absl::Status s = cache->LoadStoredKeys(); !s.ok()) return s;
+  cache->writer_ = std::thread([c = cache.get()] { c->WriterLoop(); });
   return cache;
 }
 
 ResponseCache::~ResponseCache() {
-  absl::MutexLock lock(&mu_);
+  if (writer_.joinable()) {
+    {
+      absl::MutexLock lock(&mu_);
+      stop_ = true;
+    }
+    writer_.join();  // The writer drains pending_ first.
+  }
+  absl::MutexLock lock(&db_mu_);
   sqlite3_close(db_);
+}
+
+absl::Status ResponseCache::LoadStoredKeys() {
+  absl::flat_hash_set<std::string> keys;
+  Statement st(db_, "SELECT key FROM responses");
+  if (!st.ok()) return SqlError(db_, "prepare key list");
+  int rc;
+  while ((rc = sqlite3_step(st.get())) == SQLITE_ROW) {
+    keys.emplace(reinterpret_cast<const char*>(sqlite3_column_text(st.get(), 0)),
+                 sqlite3_column_bytes(st.get(), 0));
+  }
+  if (rc != SQLITE_DONE) return SqlError(db_, "key list");
+  absl::MutexLock lock(&mu_);
+  stored_ = std::move(keys);
+  return absl::OkStatus();
+}
+
+void ResponseCache::WriterLoop() {
+  while (true) {
+    std::vector<std::pair<const std::string*, const Pending*>> batch;
+    {
+      absl::MutexLock lock(&mu_);
+      mu_.Await(absl::Condition(
+          +[](ResponseCache* c) ABSL_EXCLUSIVE_LOCKS_REQUIRED(c->mu_) {
+            return !c->pending_.empty() || c->stop_;
+          },
+          this));
+      if (pending_.empty()) return;
+      for (const auto& [key, entry] : pending_) batch.emplace_back(&key, &entry);
+      writing_ = true;
+    }
+    absl::Status written;
+    {
+      absl::MutexLock lock(&db_mu_);
+      written = WriteBatch(batch);
+    }
+    if (!written.ok()) {
+      // The callers have their answers; a lost entry costs only a repeat call.
+      LogLine(absl::StrCat("cache write of ", batch.size(), " entries failed: ",
+                           written.message()));
+    }
+    absl::MutexLock lock(&mu_);
+    for (const auto& [key, entry] : batch) {
+      if (written.ok()) stored_.insert(*key);
+      pending_.erase(*key);
+    }
+    writing_ = false;
+  }
+}
+
+void ResponseCache::Flush() {
+  absl::MutexLock lock(&mu_);
+  mu_.Await(absl::Condition(
+      +[](ResponseCache* c) ABSL_EXCLUSIVE_LOCKS_REQUIRED(c->mu_) {
+        return c->pending_.empty() && !c->writing_;
+      },
+      this));
 }
 
 absl::Status ResponseCache::Exec(const std::string& sql) { return ExecOn(db_, sql); }
 
-absl::StatusOr<std::optional<v1::CompleteResponse>> ResponseCache::Get(const std::string& key) {
-  absl::MutexLock lock(&mu_);
+absl::StatusOr<std::optional<v1::CompleteResponse>> ResponseCache::Lookup(const std::string& key) {
   Statement st(db_,
                "SELECT model, content, prompt_tokens, completion_tokens, reasoning_tokens, "
                "cost_usd, latency_s FROM responses WHERE key = ?");
@@ -128,31 +194,77 @@ absl::StatusOr<std::optional<v1::CompleteResponse>> ResponseCache::Get(const std
   return std::optional<v1::CompleteResponse>(std::move(r));
 }
 
+absl::StatusOr<std::optional<v1::CompleteResponse>> ResponseCache::Get(const std::string& key) {
+  {
+    absl::MutexLock lock(&mu_);
+    if (!stored_.contains(key)) {
+      // A miss, the common case, touches no SQL at all (and never waits for the writer).
+      auto it = pending_.find(key);
+      if (it == pending_.end()) return std::optional<v1::CompleteResponse>();
+      const v1::CompleteResponse& p = it->second.response;
+      v1::CompleteResponse r;  // The fields a stored entry gives back, and only those.
+      r.set_model(p.model());
+      r.set_content(p.content());
+      r.mutable_usage()->set_prompt_tokens(p.usage().prompt_tokens());
+      r.mutable_usage()->set_completion_tokens(p.usage().completion_tokens());
+      r.mutable_usage()->set_reasoning_tokens(p.usage().reasoning_tokens());
+      r.set_cost_usd(p.cost_usd());
+      r.set_latency_s(p.latency_s());
+      r.set_cache_key(key);
+      return std::optional<v1::CompleteResponse>(std::move(r));
+    }
+  }
+  absl::MutexLock lock(&db_mu_);
+  return Lookup(key);
+}
+
 absl::Status ResponseCache::Put(const std::string& key, const CacheEntryInfo& info,
                                 const v1::CompleteResponse& response) {
   absl::MutexLock lock(&mu_);
-  Statement st(db_,
-               "INSERT OR IGNORE INTO responses (key, profile, sweep_id, key_material, model, "
-               "content, prompt_tokens, completion_tokens, reasoning_tokens, cost_usd, "
-               "latency_s) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
-  if (!st.ok()) return SqlError(db_, "prepare put");
-  auto text = [&](int i, const std::string& s) {
-    sqlite3_bind_text(st.get(), i, s.data(), static_cast<int>(s.size()), SQLITE_TRANSIENT);
-  };
-  text(1, key);
-  text(2, info.profile);
-  text(3, info.sweep_id);
-  text(4, info.key_material);
-  text(5, response.model());
-  sqlite3_bind_blob(st.get(), 6, response.content().data(),
-                    static_cast<int>(response.content().size()), SQLITE_TRANSIENT);
-  sqlite3_bind_int64(st.get(), 7, response.usage().prompt_tokens());
-  sqlite3_bind_int64(st.get(), 8, response.usage().completion_tokens());
-  sqlite3_bind_int64(st.get(), 9, response.usage().reasoning_tokens());
-  sqlite3_bind_double(st.get(), 10, response.cost_usd());
-  sqlite3_bind_double(st.get(), 11, response.latency_s());
-  if (sqlite3_step(st.get()) != SQLITE_DONE) return SqlError(db_, "put");
+  // The first entry under a key wins, whether it is stored or still pending.
+  if (!stored_.contains(key)) pending_.try_emplace(key, Pending{info, response});
   return absl::OkStatus();
+}
+
+absl::Status ResponseCache::WriteBatch(
+    const std::vector<std::pair<const std::string*, const Pending*>>& batch) {
+  if (absl::Status s = Exec("BEGIN IMMEDIATE"); !s.ok()) return s;
+  absl::Status status = absl::OkStatus();
+  for (const auto& [key_ptr, entry] : batch) {
+    const std::string& key = *key_ptr;
+    const CacheEntryInfo& info = entry->info;
+    const v1::CompleteResponse& response = entry->response;
+    Statement st(db_,
+                 "INSERT OR IGNORE INTO responses (key, profile, sweep_id, key_material, model, "
+                 "content, prompt_tokens, completion_tokens, reasoning_tokens, cost_usd, "
+                 "latency_s) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+    if (!st.ok()) {
+      status = SqlError(db_, "prepare put");
+      break;
+    }
+    auto text = [&](int i, const std::string& s) {
+      sqlite3_bind_text(st.get(), i, s.data(), static_cast<int>(s.size()), SQLITE_TRANSIENT);
+    };
+    text(1, key);
+    text(2, info.profile);
+    text(3, info.sweep_id);
+    text(4, info.key_material);
+    text(5, response.model());
+    sqlite3_bind_blob(st.get(), 6, response.content().data(),
+                      static_cast<int>(response.content().size()), SQLITE_TRANSIENT);
+    sqlite3_bind_int64(st.get(), 7, response.usage().prompt_tokens());
+    sqlite3_bind_int64(st.get(), 8, response.usage().completion_tokens());
+    sqlite3_bind_int64(st.get(), 9, response.usage().reasoning_tokens());
+    sqlite3_bind_double(st.get(), 10, response.cost_usd());
+    sqlite3_bind_double(st.get(), 11, response.latency_s());
+    if (sqlite3_step(st.get()) != SQLITE_DONE) {
+      status = SqlError(db_, "put");
+      break;
+    }
+  }
+  if (status.ok()) status = Exec("COMMIT");
+  if (!status.ok()) Exec("ROLLBACK").IgnoreError();
+  return status;
 }
 
 absl::StatusOr<int64_t> ResponseCache::Export(const std::string& path,
@@ -171,7 +283,8 @@ absl::StatusOr<int64_t> ResponseCache::Export(const std::string& path,
     sqlite3_close(*out);
     if (!s.ok()) return s;
   }
-  absl::MutexLock lock(&mu_);
+  Flush();
+  absl::MutexLock lock(&db_mu_);
   {
     Statement attach(db_, "ATTACH DATABASE ? AS export_target");
     sqlite3_bind_text(attach.get(), 1, path.c_str(), -1, SQLITE_TRANSIENT);
@@ -196,7 +309,8 @@ absl::StatusOr<CacheImportResult> ResponseCache::Import(const std::string& path)
   if (!FileExists(path)) {
     return absl::NotFoundError(absl::StrCat("cache import: '", path, "' does not exist"));
   }
-  absl::MutexLock lock(&mu_);
+  Flush();
+  absl::MutexLock lock(&db_mu_);
   {
     Statement attach(db_, "ATTACH DATABASE ? AS import_source");
     sqlite3_bind_text(attach.get(), 1, path.c_str(), -1, SQLITE_TRANSIENT);
@@ -233,11 +347,13 @@ absl::StatusOr<CacheImportResult> ResponseCache::Import(const std::string& path)
   CacheImportResult result;
   result.imported = sqlite3_changes(db_);
   result.skipped = total - result.imported;
+  if (absl::Status s = LoadStoredKeys(); !s.ok()) return s;
   return result;
 }
 
 absl::StatusOr<int64_t> ResponseCache::Size() {
-  absl::MutexLock lock(&mu_);
+  Flush();
+  absl::MutexLock lock(&db_mu_);
   Statement st(db_, "SELECT COUNT(*) FROM responses");
   if (!st.ok() || sqlite3_step(st.get()) != SQLITE_ROW) return SqlError(db_, "count");
   return static_cast<int64_t>(sqlite3_column_int64(st.get(), 0));

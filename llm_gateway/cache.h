@@ -4,15 +4,26 @@
 // ignored), so a replay always serves what the original run saw. Entries keep the original
 // content byte for byte and the original usage, cost, latency and model. Thread-safe. A cache
 // can be exported to a standalone file and imported into another cache (existing keys win).
+//
+// Put returns at once: the entry is served by Get from memory and written to SQLite by a
+// background writer, all entries waiting at that moment in one transaction, so concurrent
+// callers neither wait for a commit each nor pay for one each. A crash loses only the entries
+// not yet written (each costs a repeat call); Flush(), Size(), Export() and the destructor
+// write them first.
 #ifndef UAVFARM_LLM_GATEWAY_CACHE_H_
 #define UAVFARM_LLM_GATEWAY_CACHE_H_
 
 #include <cstdint>
+#include <utility>
+#include <vector>
 #include <memory>
+#include <map>
 #include <optional>
 #include <string>
+#include <thread>
 
 #include "absl/base/thread_annotations.h"
+#include "absl/container/flat_hash_set.h"
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
 #include "absl/synchronization/mutex.h"
@@ -49,6 +60,10 @@ class ResponseCache {
   absl::Status Put(const std::string& key, const CacheEntryInfo& info,
                    const v1::CompleteResponse& response);
 
+  // Returns once every entry Put before the call is written (or, on a write error, dropped
+  // with a log line).
+  void Flush();
+
   // Writes the entries (all, or those first recorded by `sweep_id` when non-empty) to a new
   // cache file at `path`; fails if `path` exists. Returns the number of entries written.
   absl::StatusOr<int64_t> Export(const std::string& path, const std::string& sweep_id = "");
@@ -59,11 +74,32 @@ class ResponseCache {
   absl::StatusOr<int64_t> Size();
 
  private:
-  explicit ResponseCache(sqlite3* db) : db_(db) {}
-  absl::Status Exec(const std::string& sql) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
+  struct Pending {
+    CacheEntryInfo info;
+    v1::CompleteResponse response;
+  };
 
+  explicit ResponseCache(sqlite3* db) : db_(db) {}
+  absl::Status Exec(const std::string& sql) ABSL_EXCLUSIVE_LOCKS_REQUIRED(db_mu_);
+  absl::StatusOr<std::optional<v1::CompleteResponse>> Lookup(const std::string& key)
+      ABSL_EXCLUSIVE_LOCKS_REQUIRED(db_mu_);
+  // Reads every stored key into stored_.
+  absl::Status LoadStoredKeys() ABSL_EXCLUSIVE_LOCKS_REQUIRED(db_mu_);
+  void WriterLoop();
+  absl::Status WriteBatch(const std::vector<std::pair<const std::string*, const Pending*>>& batch)
+      ABSL_EXCLUSIVE_LOCKS_REQUIRED(db_mu_);
+
+  // Held together only as db_mu_ then mu_ (LoadStoredKeys); everything else takes one.
   absl::Mutex mu_;
-  sqlite3* db_ ABSL_GUARDED_BY(mu_);
+  // Entries Put but not yet written; a node stays (at a stable address) until written.
+  std::map<std::string, Pending> pending_ ABSL_GUARDED_BY(mu_);
+  // Keys in SQLite (a key is added once its transaction commits), so a miss needs no query.
+  absl::flat_hash_set<std::string> stored_ ABSL_GUARDED_BY(mu_);
+  bool writing_ ABSL_GUARDED_BY(mu_) = false;
+  bool stop_ ABSL_GUARDED_BY(mu_) = false;
+  absl::Mutex db_mu_;  // The connection's statements and transactions.
+  sqlite3* db_ ABSL_GUARDED_BY(db_mu_);
+  std::thread writer_;
 };
 
 }  // namespace uavfarm::gateway

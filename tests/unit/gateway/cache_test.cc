@@ -4,6 +4,8 @@
 
 #include <cstdio>
 #include <string>
+#include <thread>
+#include <vector>
 
 #include "gtest/gtest.h"
 #include "llm_gateway/cache_key.h"
@@ -120,6 +122,54 @@ TEST(ResponseCache, FirstRecordingWins) {
   ASSERT_TRUE(cache->Put("k", {"gen", "s", "{}"}, Response("second")).ok());
   EXPECT_EQ((*cache->Get("k"))->content(), "first");
   EXPECT_EQ(*cache->Size(), 1);
+}
+
+TEST(ResponseCache, AnEntryReadsTheSameBeforeAndAfterTheWriterStoresIt) {
+  auto cache = *ResponseCache::Open(TempPath("pending.sqlite"));
+  v1::CompleteResponse full = Response("pending then stored");
+  full.set_attempts(3);  // Not part of an entry: neither read may return it.
+  full.set_cache_hit(false);
+  ASSERT_TRUE(cache->Put("k", {"gen", "s", "{}"}, full).ok());
+  const std::string before = (*cache->Get("k"))->SerializeAsString();
+  cache->Flush();
+  const std::string after = (*cache->Get("k"))->SerializeAsString();
+  EXPECT_EQ(before, after);
+  EXPECT_EQ((*cache->Get("k"))->attempts(), 0);
+}
+
+TEST(ResponseCache, AStoredEntryWinsOverALaterPendingDuplicate) {
+  auto cache = *ResponseCache::Open(TempPath("dup.sqlite"));
+  ASSERT_TRUE(cache->Put("k", {"gen", "s", "{}"}, Response("first")).ok());
+  cache->Flush();
+  ASSERT_TRUE(cache->Put("k", {"gen", "s", "{}"}, Response("second")).ok());
+  EXPECT_EQ((*cache->Get("k"))->content(), "first");
+  cache->Flush();
+  EXPECT_EQ((*cache->Get("k"))->content(), "first");
+  EXPECT_EQ(*cache->Size(), 1);
+}
+
+TEST(ResponseCache, ConcurrentPutsAreAllWrittenAndSurviveAReopen) {
+  const std::string path = TempPath("concurrent.sqlite");
+  constexpr int kThreads = 16, kEach = 50;
+  {
+    auto cache = *ResponseCache::Open(path);
+    std::vector<std::thread> threads;
+    for (int t = 0; t < kThreads; ++t) {
+      threads.emplace_back([&, t] {
+        for (int i = 0; i < kEach; ++i) {
+          const std::string key = "k" + std::to_string(t) + "-" + std::to_string(i);
+          ASSERT_TRUE(cache->Put(key, {"gen", "s", "{}"}, Response(key)).ok());
+          auto hit = cache->Get(key);  // Visible at once, written or not.
+          ASSERT_TRUE(hit.ok() && hit->has_value()) << key;
+          EXPECT_EQ((*hit)->content(), key);
+        }
+      });
+    }
+    for (auto& t : threads) t.join();
+  }  // Closing writes whatever is still pending.
+  auto cache = *ResponseCache::Open(path);
+  EXPECT_EQ(*cache->Size(), kThreads * kEach);
+  EXPECT_EQ((*cache->Get("k15-49"))->content(), "k15-49");
 }
 
 TEST(ResponseCache, PersistsAcrossReopen) {
