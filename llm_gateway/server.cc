@@ -103,7 +103,7 @@ absl::StatusOr<std::unique_ptr<GatewayServer>> GatewayServer::Start(
     grpc::ServerBuilder builder;
     builder.AddListeningPort(options.grpc_address, credentials, &server->grpc_port_);
     builder.RegisterService(server->service_.get());
-    builder.SetSyncServerOption(grpc::ServerBuilder::SyncServerOption::MAX_POLLERS, 16);
+    builder.SetSyncServerOption(grpc::ServerBuilder::SyncServerOption::MAX_POLLERS, 64);
     server->grpc_server_ = builder.BuildAndStart();
     if (!server->grpc_server_ || server->grpc_port_ == 0) {
       return absl::UnavailableError(

@@ -1,6 +1,9 @@
 // Gateway benchmarks against the fake OpenAI-compatible server on 127.0.0.1:
 //  * overhead: latency of 50 concurrent callers going straight to the fake server (libcurl)
-//    versus through the gateway (gRPC front, and OpenAI-style HTTP front); p50 and p99;
+//    versus through the gateway (gRPC front, and OpenAI-style HTTP front); p50 and p99. The
+//    last argument is the fake's reply latency in ms: 0 makes the rows CPU-bound (every
+//    microsecond of the gateway's path queues 50 callers on two cores), 100 is a provider
+//    that takes as long as a short LLM reply, where what the gateway adds shows as latency;
 //  * limiter utilisation: an open-loop load of 5x the configured rpm (or tpm) for several
 //    windows, counting what the provider saw per window.
 // Run: build/bin/gateway_bench --benchmark_counters_tabular=true
@@ -28,7 +31,13 @@ namespace {
 
 using testing::FakeOpenAiServer;
 
-constexpr int kCallsTotal = 2000;
+// Calls per case: enough for a stable p99 when replies are instant; fewer when each takes
+// the fake's latency, so a case stays at a few seconds.
+int CallsFor(int delay_ms) { return delay_ms > 0 ? 1000 : 2000; }
+
+void SetLatency(FakeOpenAiServer& fake, int delay_ms) {
+  if (delay_ms > 0) fake.SetDefault(testing::FakeStep::Slow(absl::Milliseconds(delay_ms)));
+}
 
 const char kBody[] =
     R"({"model":"%s","messages":[{"role":"system","content":"You write drone code."},)"
@@ -63,20 +72,23 @@ double Percentile(std::vector<double> v, double q) {
   return v[static_cast<size_t>(q * static_cast<double>(v.size() - 1))];
 }
 
-// Runs state.range(0) threads making 2000 calls in all through `call`, and reports the
-// latency distribution in milliseconds.
+// Runs state.range(0) threads making `calls` calls in all through `call`, and reports the
+// latency distribution in milliseconds. With a reply latency, caller c starts c/callers of
+// it late: callers that all started at once would stay in lock step and arrive as a burst of
+// 50 every period, which measures the burst rather than 50 requests in flight.
 template <typename Call>
-void RunConcurrent(benchmark::State& state, Call call) {
+void RunConcurrent(benchmark::State& state, int calls, absl::Duration latency, Call call) {
   const int kCallers = static_cast<int>(state.range(0));
-  const int kCallsPerCaller = kCallsTotal / kCallers;
+  const int kCallsPerCaller = calls / kCallers;
   std::vector<double> latencies;
   absl::Mutex mu;
   for (auto _ : state) {
     std::vector<std::thread> threads;
     std::atomic<int> sample{0};
     for (int c = 0; c < kCallers; ++c) {
-      threads.emplace_back([&] {
+      threads.emplace_back([&, c] {
         auto client = call.MakeClient();
+        absl::SleepFor(latency * c / kCallers);
         std::vector<double> mine;
         for (int i = 0; i < kCallsPerCaller; ++i) {
           const int n = sample++;
@@ -152,26 +164,37 @@ struct GrpcCall {
   }
 };
 
+// Arguments: callers, fake latency ms.
 void BM_Direct(benchmark::State& state) {
   FakeOpenAiServer fake;
-  RunConcurrent(state, CurlCall{fake.base_url() + "/chat/completions", "fake-model"});
+  const int delay_ms = static_cast<int>(state.range(1));
+  SetLatency(fake, delay_ms);
+  RunConcurrent(state, CallsFor(delay_ms), absl::Milliseconds(delay_ms),
+                CurlCall{fake.base_url() + "/chat/completions", "fake-model"});
 }
 
+// Arguments: callers, cache (0 off, 1 read-write), fake latency ms.
 void BM_GatewayGrpc(benchmark::State& state) {
   FakeOpenAiServer fake;
+  const int delay_ms = static_cast<int>(state.range(2));
+  SetLatency(fake, delay_ms);
   const v1::CacheMode mode = state.range(1) ? v1::CACHE_READ_WRITE : v1::CACHE_OFF;
   auto server = Start(Profile(fake), mode);
   auto channel = grpc::CreateChannel(server->grpc_target(), grpc::InsecureChannelCredentials());
-  RunConcurrent(state, GrpcCall{channel});
+  RunConcurrent(state, CallsFor(delay_ms), absl::Milliseconds(delay_ms), GrpcCall{channel});
   state.SetLabel(state.range(1) ? "cache read-write, all misses" : "cache off");
 }
 
+// Arguments: callers, fake latency ms.
 void BM_GatewayHttp(benchmark::State& state) {
   FakeOpenAiServer fake;
+  const int delay_ms = static_cast<int>(state.range(1));
+  SetLatency(fake, delay_ms);
   auto server = Start(Profile(fake), v1::CACHE_OFF);
-  RunConcurrent(state, CurlCall{absl::StrCat("http://127.0.0.1:", server->http_port(),
-                                             "/v1/chat/completions"),
-                                "gen"});
+  RunConcurrent(state, CallsFor(delay_ms), absl::Milliseconds(delay_ms),
+                CurlCall{absl::StrCat("http://127.0.0.1:", server->http_port(),
+                                      "/v1/chat/completions"),
+                         "gen"});
   state.SetLabel("cache off");
 }
 
@@ -278,16 +301,30 @@ void BM_LimiterUtilisation(benchmark::State& state) {
   }
 }
 
-// Argument: concurrent callers (50 is the target load; 1 shows the per-call cost alone).
-BENCHMARK(BM_Direct)->Arg(1)->Arg(50)->Iterations(1)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_GatewayGrpc)
+// Concurrent callers: 50 is the target load; 1 shows the per-call cost alone.
+BENCHMARK(BM_Direct)
     ->Args({1, 0})
     ->Args({50, 0})
-    ->Args({50, 1})
+    ->Args({50, 100})
     ->Iterations(1)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
-BENCHMARK(BM_GatewayHttp)->Arg(1)->Arg(50)->Iterations(1)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_GatewayGrpc)
+    ->Args({1, 0, 0})
+    ->Args({50, 0, 0})
+    ->Args({50, 1, 0})
+    ->Args({50, 0, 100})
+    ->Args({50, 1, 100})
+    ->Iterations(1)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK(BM_GatewayHttp)
+    ->Args({1, 0})
+    ->Args({50, 0})
+    ->Args({50, 100})
+    ->Iterations(1)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 BENCHMARK(BM_LimiterUtilisation)->Arg(0)->Arg(1)->Iterations(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
