@@ -47,16 +47,10 @@ PullLoop::PullLoop(std::shared_ptr<grpc::Channel> coordinator, episode::EpisodeR
                    PullLoopOptions options)
     : stub_(v1::Coordinator::NewStub(coordinator)), runner_(runner), options_(std::move(options)) {
   heartbeat_ = std::thread([this] { HeartbeatLoop(); });
-  reporter_ = std::thread([this] { ReportLoop(); });
 }
 
 PullLoop::~PullLoop() {
   Stop();
-  {
-    absl::MutexLock lock(&report_mu_);
-    reporter_stop_ = true;
-  }
-  reporter_.join();
   heartbeat_stop_.Notify();
   heartbeat_.join();
 }
@@ -125,44 +119,6 @@ void PullLoop::HeartbeatLoop() {
   }
 }
 
-void PullLoop::ReportLoop() {
-  while (true) {
-    const std::pair<std::string, v1::EpisodeResult>* next = nullptr;
-    {
-      absl::MutexLock lock(&report_mu_);
-      report_mu_.Await(absl::Condition(
-          +[](PullLoop* p) ABSL_EXCLUSIVE_LOCKS_REQUIRED(p->report_mu_) {
-            return !p->reports_.empty() || p->reporter_stop_;
-          },
-          this));
-      if (reports_.empty()) return;
-      next = &reports_.front();  // Stays valid: the queue only grows at the back meanwhile.
-    }
-    if (Report(next->first, next->second)) ++reported_;
-    absl::MutexLock lock(&report_mu_);
-    reports_.pop_front();
-  }
-}
-
-void PullLoop::QueueReport(std::string lease_id, v1::EpisodeResult result) {
-  absl::MutexLock lock(&report_mu_);
-  report_mu_.Await(absl::Condition(
-      +[](PullLoop* p) ABSL_EXCLUSIVE_LOCKS_REQUIRED(p->report_mu_) {
-        return p->reports_.size() < kMaxQueuedReports;
-      },
-      this));
-  reports_.emplace_back(std::move(lease_id), std::move(result));
-}
-
-void PullLoop::WaitForReports() {
-  absl::MutexLock lock(&report_mu_);
-  report_mu_.Await(absl::Condition(
-      +[](PullLoop* p) ABSL_EXCLUSIVE_LOCKS_REQUIRED(p->report_mu_) {
-        return p->reports_.empty();
-      },
-      this));
-}
-
 bool PullLoop::Report(const std::string& lease_id, const v1::EpisodeResult& result) {
   int failures = 0;
   while (true) {
@@ -195,11 +151,6 @@ bool PullLoop::Report(const std::string& lease_id, const v1::EpisodeResult& resu
 }
 
 void PullLoop::Run() {
-  RunLeases();
-  WaitForReports();
-}
-
-void PullLoop::RunLeases() {
   int failures = 0;
   while (!stop_) {
     v1::LeaseEpisodesRequest req;
@@ -244,14 +195,12 @@ void PullLoop::RunLeases() {
       report.set_episode_id(lease.episode().episode_id());
       report.set_sweep_id(lease.episode().sweep_id());
       report.set_worker_id(options_.worker_id);
-      {
-        absl::MutexLock lock(&mu_);
-        current_lease_.clear();
-        current_cancel_.reset();
-      }
       // A cancelled run stopped early: its result is partial, so the lease is left to expire
       // and the episode is redone elsewhere.
-      if (!*cancel) QueueReport(lease.lease_id(), std::move(report));
+      if (!*cancel && Report(lease.lease_id(), report)) ++reported_;
+      absl::MutexLock lock(&mu_);
+      current_lease_.clear();
+      current_cancel_.reset();
     }
     if (drain_) return;
   }

@@ -2,9 +2,7 @@
 //
 // The loop owns no durable state: every result is reported (and re-sent until the coordinator
 // acknowledges it or the lease is known lost), leases are kept alive by heartbeats from a
-// second thread, and a lost lease cancels its episode. Reports go out from a third thread, so
-// the next episode is leased and started while the last one's report is in flight; Run()
-// returns only once every report it queued has been sent (or given up by a non-draining Stop). When the coordinator is unreachable the
+// second thread, and a lost lease cancels its episode. When the coordinator is unreachable the
 // loop backs off exponentially (capped) and tries again, so a coordinator restart costs time,
 // never results. Stop() returns promptly; an episode in progress is cancelled and its lease
 // left to expire (or, with `drain`, finished and reported first). A refused or failing
@@ -13,11 +11,9 @@
 #define UAVFARM_SIM_WORKER_WORKER_PULL_LOOP_H_
 
 #include <atomic>
-#include <deque>
 #include <memory>
 #include <string>
 #include <thread>
-#include <utility>
 
 #include "absl/synchronization/mutex.h"
 #include "absl/synchronization/notification.h"
@@ -52,12 +48,7 @@ class PullLoop {
   int episodes_reported() const { return reported_; }
 
  private:
-  void RunLeases();
   void HeartbeatLoop();
-  void ReportLoop();
-  // Queues a report for ReportLoop, waiting while kMaxQueuedReports are unsent.
-  void QueueReport(std::string lease_id, v1::EpisodeResult result);
-  void WaitForReports();
   bool Report(const std::string& lease_id, const v1::EpisodeResult& result);
   void Backoff(int* failures);
   // Logs `status` of `method` when its code differs from the last one logged.
@@ -76,15 +67,6 @@ class PullLoop {
   std::shared_ptr<std::atomic<bool>> current_cancel_ ABSL_GUARDED_BY(mu_);
   absl::Notification heartbeat_stop_;
   std::thread heartbeat_;
-
-  // A result is only in memory until acknowledged, so the queue stays short: a worker that
-  // cannot report does not run far ahead of its coordinator.
-  static constexpr size_t kMaxQueuedReports = 2;
-  absl::Mutex report_mu_;
-  // Front entry is the one being sent; it leaves the queue once acknowledged or given up.
-  std::deque<std::pair<std::string, v1::EpisodeResult>> reports_ ABSL_GUARDED_BY(report_mu_);
-  bool reporter_stop_ ABSL_GUARDED_BY(report_mu_) = false;
-  std::thread reporter_;
 };
 
 }  // namespace uavfarm::worker
