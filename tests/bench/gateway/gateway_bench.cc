@@ -301,31 +301,22 @@ void BM_LimiterUtilisation(benchmark::State& state) {
   }
 }
 
+// Every case runs once (it is itself thousands of calls) and reports wall time in ms.
+void OnceInMs(benchmark::internal::Benchmark* b) {
+  b->Iterations(1)->Unit(benchmark::kMillisecond)->UseRealTime();
+}
+
 // Concurrent callers: 50 is the target load; 1 shows the per-call cost alone.
-BENCHMARK(BM_Direct)
-    ->Args({1, 0})
-    ->Args({50, 0})
-    ->Args({50, 100})
-    ->Iterations(1)
-    ->Unit(benchmark::kMillisecond)
-    ->UseRealTime();
+BENCHMARK(BM_Direct)->Args({1, 0})->Args({50, 0})->Args({50, 100})->Apply(OnceInMs);
 BENCHMARK(BM_GatewayGrpc)
     ->Args({1, 0, 0})
     ->Args({50, 0, 0})
     ->Args({50, 1, 0})
     ->Args({50, 0, 100})
     ->Args({50, 1, 100})
-    ->Iterations(1)
-    ->Unit(benchmark::kMillisecond)
-    ->UseRealTime();
-BENCHMARK(BM_GatewayHttp)
-    ->Args({1, 0})
-    ->Args({50, 0})
-    ->Args({50, 100})
-    ->Iterations(1)
-    ->Unit(benchmark::kMillisecond)
-    ->UseRealTime();
-BENCHMARK(BM_LimiterUtilisation)->Arg(0)->Arg(1)->Iterations(1)->Unit(benchmark::kMillisecond)->UseRealTime();
+    ->Apply(OnceInMs);
+BENCHMARK(BM_GatewayHttp)->Args({1, 0})->Args({50, 0})->Args({50, 100})->Apply(OnceInMs);
+BENCHMARK(BM_LimiterUtilisation)->Arg(0)->Arg(1)->Apply(OnceInMs);
 
 }  // namespace
 }  // namespace uavfarm::gateway
