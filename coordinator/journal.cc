@@ -71,38 +71,39 @@ class StatementCache {
   }
   sqlite3* db() const { return db_; }
 
-  sqlite3_stmt* Acquire(const char* sql, int* rc) {
+  // The prepared statement for `sql`; *cached says whether it is the cache's (else a fresh
+  // one, because the cache's is in use). Give it back with Release.
+  sqlite3_stmt* Acquire(const char* sql, bool* cached, int* rc) {
     auto [it, inserted] = cached_.try_emplace(sql);
+    *cached = !it->second.in_use;
+    if (!*cached) {
+      sqlite3_stmt* fresh = nullptr;
+      *rc = sqlite3_prepare_v2(db_, sql, -1, &fresh, nullptr);
+      return fresh;
+    }
     if (inserted) {
       *rc = sqlite3_prepare_v3(db_, sql, -1, SQLITE_PREPARE_PERSISTENT, &it->second.stmt,
                                nullptr);
       if (*rc != SQLITE_OK) {
         sqlite3_finalize(it->second.stmt);
         cached_.erase(it);
+        *cached = false;
         return nullptr;
       }
-    } else if (it->second.in_use) {
-      sqlite3_stmt* fresh = nullptr;
-      *rc = sqlite3_prepare_v2(db_, sql, -1, &fresh, nullptr);
-      return fresh;
     }
     *rc = SQLITE_OK;
     it->second.in_use = true;
-    by_stmt_[it->second.stmt] = sql;
     return it->second.stmt;
   }
 
-  void Release(sqlite3_stmt* stmt) {
-    if (stmt == nullptr) return;
-    auto it = by_stmt_.find(stmt);
-    if (it == by_stmt_.end()) {
+  void Release(const char* sql, sqlite3_stmt* stmt, bool cached) {
+    if (!cached) {
       sqlite3_finalize(stmt);
       return;
     }
     sqlite3_reset(stmt);
     sqlite3_clear_bindings(stmt);
-    cached_[it->second].in_use = false;
-    by_stmt_.erase(it);
+    cached_[sql].in_use = false;
   }
 
  private:
@@ -112,7 +113,6 @@ class StatementCache {
   };
   sqlite3* db_;
   std::map<const char*, Entry> cached_;  // Keyed by the SQL literal's address.
-  std::map<sqlite3_stmt*, const char*> by_stmt_;
 };
 
 }  // namespace journal_internal
@@ -124,10 +124,10 @@ using journal_internal::StatementCache;
 // One statement of the cache below, reset and unbound when the Stmt goes out of scope.
 class Stmt {
  public:
-  Stmt(StatementCache& cache, const char* sql) : cache_(cache), db_(cache.db()) {
-    stmt_ = cache_.Acquire(sql, &rc_);
+  Stmt(StatementCache& cache, const char* sql) : cache_(cache), sql_(sql), db_(cache.db()) {
+    stmt_ = cache_.Acquire(sql, &cached_, &rc_);
   }
-  ~Stmt() { cache_.Release(stmt_); }
+  ~Stmt() { cache_.Release(sql_, stmt_, cached_); }
   bool ok() const { return rc_ == SQLITE_OK; }
   Stmt& Bind(int i, const std::string& v) {
     sqlite3_bind_text(stmt_, i, v.data(), static_cast<int>(v.size()), SQLITE_TRANSIENT);
@@ -165,6 +165,8 @@ class Stmt {
 
  private:
   StatementCache& cache_;
+  const char* sql_;
+  bool cached_ = false;
   sqlite3* db_;
   sqlite3_stmt* stmt_ = nullptr;
   int rc_;
