@@ -44,30 +44,27 @@ absl::Status CheckBootstrap(const BootstrapOptions& options) {
   return CheckConfidence(options.confidence);
 }
 
-// QuantileOfSorted(sorted, q) for `values` in any order, with `values` partly reordered: only
-// the two order statistics it reads are put in place (elements before `from` are already
-// the smallest, in any order). A full sort of 10 000 resample means cost more than drawing them.
-double QuantileOfUnsorted(std::vector<double>& values, size_t from, double q) {
+// QuantileOfSorted(sorted, q) of `values` in any order: only the two order statistics it
+// reads are put in place (a full sort of 10 000 resample means cost more than drawing them).
+// The search starts at `from`, below which every value is no larger than the rest; *placed is
+// the index this call put in place, the `from` for a higher quantile next.
+double QuantileOfUnsorted(std::vector<double>& values, size_t from, double q, size_t* placed) {
   const double position = std::min(1.0, std::max(0.0, q)) * static_cast<double>(values.size() - 1);
   const size_t below = static_cast<size_t>(std::floor(position));
-  std::nth_element(values.begin() + static_cast<long>(std::min(from, below)),
-                   values.begin() + static_cast<long>(below), values.end());
+  const auto at = [&](size_t k) { return values.begin() + static_cast<long>(k); };
+  std::nth_element(at(std::min(from, below)), at(below), values.end());
   const size_t above = std::min(below + 1, values.size() - 1);
-  const double next = above == below
-                          ? values[below]
-                          : *std::min_element(values.begin() + static_cast<long>(above), values.end());
-  const double pair[2] = {values[below], next};
-  const double fraction = position - static_cast<double>(below);
-  const double at = QuantileOfSorted(absl::MakeConstSpan(pair, 2), fraction);
-  return at;
+  const double pair[2] = {values[below],
+                          above == below ? values[below] : *std::min_element(at(above), values.end())};
+  *placed = below;
+  return QuantileOfSorted(absl::MakeConstSpan(pair, 2), position - static_cast<double>(below));
 }
 
 Interval PercentileInterval(std::vector<double> statistics, double confidence) {
   const double alpha = 1 - confidence;
-  const double n1 = static_cast<double>(statistics.size() - 1);
-  const double lo = QuantileOfUnsorted(statistics, 0, alpha / 2);
-  const size_t lo_index = static_cast<size_t>(std::floor(std::max(0.0, alpha / 2) * n1));
-  return Interval{lo, QuantileOfUnsorted(statistics, lo_index, 1 - alpha / 2)};
+  size_t placed = 0;
+  const double lo = QuantileOfUnsorted(statistics, 0, alpha / 2, &placed);
+  return Interval{lo, QuantileOfUnsorted(statistics, placed, 1 - alpha / 2, &placed)};
 }
 
 // Continued fraction for the regularized incomplete beta function (modified Lentz).

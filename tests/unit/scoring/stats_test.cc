@@ -1,5 +1,6 @@
 #include "scoring/stats.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <random>
@@ -145,6 +146,34 @@ TEST(BootstrapTest, DeterministicForASeed) {
   ASSERT_TRUE(a.ok() && b.ok() && c.ok());
   EXPECT_EQ(std::memcmp(&*a, &*b, sizeof(Interval)), 0);  // Bit for bit.
   EXPECT_NE(a->lo, c->lo);
+}
+
+// The documented procedure written out: B resamples drawn with SeededIndexSampler, their
+// means sorted, the (1-c)/2 and (1+c)/2 quantiles read with QuantileOfSorted. The library may
+// compute it faster, never differently (to the bit), for any values, sizes and confidences.
+TEST(BootstrapTest, IsBitForBitTheDocumentedProcedure) {
+  std::mt19937_64 gen(7);
+  for (int trial = 0; trial < 40; ++trial) {
+    const size_t n = 1 + gen() % 30;
+    std::vector<double> values(n);
+    for (double& v : values) v = static_cast<double>(gen() % 7) / 6;  // Ties, as in real data.
+    if (trial % 5 == 0) values.assign(n, values[0]);                  // All alike.
+    const BootstrapOptions options{static_cast<int>(1 + gen() % 3000),
+                                   trial % 2 ? 0.95 : 0.8};
+    const uint64_t seed = gen();
+    SeededIndexSampler sampler(seed);
+    std::vector<double> means(options.resamples);
+    for (double& m : means) {
+      double sum = 0;
+      for (size_t k = 0; k < n; ++k) sum += values[sampler.Next(n)];
+      m = sum / static_cast<double>(n);
+    }
+    std::sort(means.begin(), means.end());
+    const double alpha = 1 - options.confidence;
+    const Interval got = *BootstrapMeanInterval(values, seed, options);
+    EXPECT_EQ(got.lo, QuantileOfSorted(means, alpha / 2)) << "trial " << trial;
+    EXPECT_EQ(got.hi, QuantileOfSorted(means, 1 - alpha / 2)) << "trial " << trial;
+  }
 }
 
 TEST(BootstrapTest, ThreeValuesGiveMinAndMax) {
