@@ -154,7 +154,7 @@ void ResponseCache::WriterLoop() {
     absl::MutexLock lock(&mu_);
     for (const auto& [key, entry] : batch) {
       if (written.ok()) stored_.insert(*key);
-      pending_.erase(*key);
+      pending_.erase(pending_.find(*key));  // By iterator: *key lives in the erased node.
     }
     writing_ = false;
   }
