@@ -103,6 +103,8 @@ absl::StatusOr<std::unique_ptr<GatewayServer>> GatewayServer::Start(
     grpc::ServerBuilder builder;
     builder.AddListeningPort(options.grpc_address, credentials, &server->grpc_port_);
     builder.RegisterService(server->service_.get());
+    // Calls wait on the provider for seconds; with the default of two idle pollers the server
+    // created and ended a thread for almost every call under load.
     builder.SetSyncServerOption(grpc::ServerBuilder::SyncServerOption::MAX_POLLERS, 64);
     server->grpc_server_ = builder.BuildAndStart();
     if (!server->grpc_server_ || server->grpc_port_ == 0) {
