@@ -32,15 +32,8 @@ cleanup() {
 }
 trap cleanup EXIT INT TERM
 
-fail() { echo "FAIL: $*"; exit 1; }
-wait_for() {  # seconds, command...
-  local limit=$1; shift
-  local end=$((SECONDS + limit))
-  until "$@"; do
-    [ $SECONDS -lt $end ] || return 1
-    sleep 0.2
-  done
-}
+# shellcheck source=test_lib.sh
+source "$(dirname "$0")/test_lib.sh"
 
 "$here/make-test-certs.sh" "$work/certs" || { echo "SKIP: cannot make test certificates"; exit 77; }
 token="farm-token-$(od -An -N8 -tx8 /dev/urandom | tr -d ' ')"

@@ -43,15 +43,8 @@ cleanup() {
 }
 trap cleanup EXIT INT TERM
 
-fail() { echo "FAIL: $*"; exit 1; }
-wait_for() {  # seconds, command...
-  local limit=$1; shift
-  local end=$((SECONDS + limit))
-  until "$@"; do
-    [ $SECONDS -lt $end ] || return 1
-    sleep 0.2
-  done
-}
+# shellcheck source=test_lib.sh
+source "$(dirname "$0")/test_lib.sh"
 
 # ---- the network ----------------------------------------------------------------------------
 ip netns add "$ns_farm" 2>/dev/null || skip "cannot create network namespaces here"
