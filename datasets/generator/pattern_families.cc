@@ -42,8 +42,21 @@ Shape DrawShape(Rng& rng, bool allow_rectangle) {
   return s;
 }
 
-// The published tasks all climb 5 m and fly 5 m sides; generated ones differ in one of them.
-bool Novel(double climb, const Shape& s) { return !(climb == 5 && s.a == 5 && s.b == 5); }
+struct NovelStart {
+  double climb;
+  Shape shape;
+};
+
+// A climb and a shape, drawn again until they differ from the published tasks, which all
+// climb 5 m and fly 5 m sides.
+NovelStart DrawNovelStart(Rng& rng, bool allow_rectangle) {
+  NovelStart o;
+  do {
+    o.climb = rng.Between(3, 10);
+    o.shape = DrawShape(rng, allow_rectangle);
+  } while (o.climb == 5 && o.shape.a == 5 && o.shape.b == 5);
+  return o;
+}
 
 std::string LegWord(const Leg& leg, Words w) {
   const Compass c = CompassOfLeg(leg);
@@ -216,12 +229,7 @@ Compass CompassOfHeading(double deg) { return static_cast<Compass>(static_cast<i
 // ---- scan: one square or rectangle, world frame, keep / along / opposite heading ----
 absl::StatusOr<v1::Task> DrawScan(Rng& rng) {
   const int v = rng.Below(kPhrasings);
-  double climb;
-  Shape s;
-  do {
-    climb = rng.Between(3, 10);
-    s = DrawShape(rng, true);
-  } while (!Novel(climb, s));
+  const auto [climb, s] = DrawNovelStart(rng, true);
   const Words w = rng.Coin() ? Words::kCompass : Words::kWorldRelative;
   static const std::vector<Orientation> kModes = {Orientation::kKeep, Orientation::kAlong,
                                                   Orientation::kOpposite};
@@ -242,12 +250,7 @@ absl::StatusOr<v1::Task> DrawScan(Rng& rng) {
 // ---- examine: one pattern flown facing its interior on every side ----
 absl::StatusOr<v1::Task> DrawExamine(Rng& rng) {
   const int v = rng.Below(kPhrasings);
-  double climb;
-  Shape s;
-  do {
-    climb = rng.Between(3, 10);
-    s = DrawShape(rng, true);
-  } while (!Novel(climb, s));
+  const auto [climb, s] = DrawNovelStart(rng, true);
   const Words w = rng.Coin() ? Words::kCompass : Words::kWorldRelative;
   FlightPlan plan(PublishedStart());
   plan.TakeOffAndClimb(climb);
@@ -268,12 +271,7 @@ absl::StatusOr<v1::Task> DrawExamine(Rng& rng) {
 // ---- heading_scan: a start heading set by one or two turns, then held for the pattern ----
 absl::StatusOr<v1::Task> DrawHeadingScan(Rng& rng) {
   const int v = rng.Below(kPhrasings);
-  double climb;
-  Shape s;
-  do {
-    climb = rng.Between(3, 10);
-    s = DrawShape(rng, true);
-  } while (!Novel(climb, s));
+  const auto [climb, s] = DrawNovelStart(rng, true);
   const Words w = rng.Coin() ? Words::kCompass : Words::kWorldRelative;
   std::vector<HeadingStep> steps;
   double heading = 0;
@@ -307,12 +305,7 @@ absl::StatusOr<v1::Task> DrawHeadingScan(Rng& rng) {
 absl::StatusOr<v1::Task> DrawBodyScan(Rng& rng) {
   const int v = rng.Below(kPhrasings);
   const bool corners = rng.Coin();
-  double climb;
-  Shape s;
-  do {
-    climb = rng.Between(3, 10);
-    s = DrawShape(rng, !corners);
-  } while (!Novel(climb, s));
+  auto [climb, s] = DrawNovelStart(rng, !corners);
   if (corners) s.first = Compass::kNorth;  // The first side is flown straight ahead.
   // An optional start heading; the body frame turns with it.
   double heading = 0;
@@ -402,12 +395,7 @@ const std::vector<std::pair<Orientation, Orientation>>& ComposedPairs() {
 // ---- repeat: the same pattern flown twice in place ----
 absl::StatusOr<v1::Task> DrawRepeat(Rng& rng) {
   const int v = rng.Below(kPhrasings);
-  double climb;
-  Shape s;
-  do {
-    climb = rng.Between(3, 10);
-    s = DrawShape(rng, true);
-  } while (!Novel(climb, s));
+  const auto [climb, s] = DrawNovelStart(rng, true);
   const Words w = rng.Coin() ? Words::kCompass : Words::kWorldRelative;
   static const std::vector<Orientation> kModes = {Orientation::kKeep, Orientation::kAlong,
                                                   Orientation::kOpposite, Orientation::kInward};
@@ -451,12 +439,7 @@ double DrawHeightChange(Rng& rng) {
 // ---- shift_repeat: pattern, a sideways shift without turning, the same pattern again ----
 absl::StatusOr<v1::Task> DrawShiftRepeat(Rng& rng) {
   const int v = rng.Below(kPhrasings);
-  double climb;
-  Shape s;
-  do {
-    climb = rng.Between(3, 10);
-    s = DrawShape(rng, true);
-  } while (!Novel(climb, s));
+  const auto [climb, s] = DrawNovelStart(rng, true);
   const Words w = rng.Coin() ? Words::kCompass : Words::kWorldRelative;
   const auto [o1, o2] = rng.Pick(ComposedPairs());
   const Compass shift_dir = static_cast<Compass>(rng.Below(4));
@@ -490,12 +473,7 @@ absl::StatusOr<v1::Task> DrawShiftRepeat(Rng& rng) {
 // ---- climb_repeat: pattern, climb or descend, the same pattern again ----
 absl::StatusOr<v1::Task> DrawClimbRepeat(Rng& rng) {
   const int v = rng.Below(kPhrasings);
-  double climb;
-  Shape s;
-  do {
-    climb = rng.Between(3, 10);
-    s = DrawShape(rng, true);
-  } while (!Novel(climb, s));
+  const auto [climb, s] = DrawNovelStart(rng, true);
   const Words w = rng.Coin() ? Words::kCompass : Words::kWorldRelative;
   const auto [o1, o2] = rng.Pick(ComposedPairs());
   const double down = DrawHeightChange(rng);
@@ -530,12 +508,7 @@ const std::vector<Orientation>& SecondPatternModes() {
 // ---- reverse: pattern, optional height change, the pattern flown backwards ----
 absl::StatusOr<v1::Task> DrawReverse(Rng& rng) {
   const int v = rng.Below(kPhrasings);
-  double climb;
-  Shape s;
-  do {
-    climb = rng.Between(3, 10);
-    s = DrawShape(rng, true);
-  } while (!Novel(climb, s));
+  const auto [climb, s] = DrawNovelStart(rng, true);
   const Words w = rng.Coin() ? Words::kCompass : Words::kWorldRelative;
   const Orientation o = rng.Pick(SecondPatternModes());
   const double down = rng.Coin() ? DrawHeightChange(rng) : 0;
@@ -569,12 +542,7 @@ absl::StatusOr<v1::Task> DrawReverse(Rng& rng) {
 // ---- mirror: pattern, optional height change, its mirror image across the X axis ----
 absl::StatusOr<v1::Task> DrawMirror(Rng& rng) {
   const int v = rng.Below(kPhrasings);
-  double climb;
-  Shape s;
-  do {
-    climb = rng.Between(3, 10);
-    s = DrawShape(rng, true);
-  } while (!Novel(climb, s));
+  const auto [climb, s] = DrawNovelStart(rng, true);
   const Words w = rng.Coin() ? Words::kCompass : Words::kWorldRelative;
   const Orientation o = rng.Pick(SecondPatternModes());
   const double down = rng.Coin() ? DrawHeightChange(rng) : 0;
