@@ -36,6 +36,34 @@ v1::GatewayConfig SyntheticGateway() {
   return config;
 }
 
+// The workers' calls go straight to the coordinator's service: same handlers, same journal
+// transactions and status codes, without the two thread hand-offs an RPC costs (the hand-offs
+// were a tenth of the CPU time of a two-worker run; docs/performance.md). The handlers do
+// not read their ServerContext, so a fresh one stands in for the call's.
+class InProcessCoordinatorLink final : public worker::CoordinatorLink {
+ public:
+  explicit InProcessCoordinatorLink(CoordinatorService* service) : service_(service) {}
+
+  grpc::Status LeaseEpisodes(const v1::LeaseEpisodesRequest& request,
+                             v1::LeaseEpisodesResponse* response, double) override {
+    grpc::ServerContext context;
+    return service_->LeaseEpisodes(&context, &request, response);
+  }
+  grpc::Status ReportEpisode(const v1::ReportEpisodeRequest& request,
+                             v1::ReportEpisodeResponse* response, double) override {
+    grpc::ServerContext context;
+    return service_->ReportEpisode(&context, &request, response);
+  }
+  grpc::Status Heartbeat(const v1::HeartbeatRequest& request, v1::HeartbeatResponse* response,
+                         double) override {
+    grpc::ServerContext context;
+    return service_->Heartbeat(&context, &request, response);
+  }
+
+ private:
+  CoordinatorService* service_;
+};
+
 }  // namespace
 
 v1::SweepSpec PrepareSpec(v1::SweepSpec spec, const EmbeddedOptions& options) {
@@ -113,18 +141,22 @@ absl::StatusOr<EmbeddedResult> RunEmbedded(const v1::SweepSpec& input,
   const int workers = options.workers > 0
                           ? options.workers
                           : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
-  auto gateway_channel = (*gateway)->InProcessChannel();
   episode::RunnerOptions ropts;
   ropts.worker_id = "embedded";
-  std::unique_ptr<episode::EpisodeRunner> runner =
-      episode::MakeClosedLoopRunner(gateway_channel, ropts);
+  gateway::Gateway* core = &(*gateway)->gateway();
+  auto runner = std::make_unique<episode::ClosedLoopRunner>(
+      [core](const v1::CompleteRequest& request, absl::Time deadline) {
+        return core->Complete(request, deadline);
+      },
+      ropts);
+  auto link = std::make_shared<InProcessCoordinatorLink>((*coordinator)->service());
   std::vector<std::unique_ptr<worker::PullLoop>> loops;
   std::vector<std::thread> threads;
   for (int i = 0; i < workers; ++i) {
     worker::PullLoopOptions wopts;
     wopts.worker_id = absl::StrCat("w", i + 1);
     wopts.idle_poll_s = 0.05;
-    loops.push_back(std::make_unique<worker::PullLoop>(coord_channel, runner.get(), wopts));
+    loops.push_back(std::make_unique<worker::PullLoop>(link, runner.get(), wopts));
   }
   for (auto& loop : loops) threads.emplace_back([l = loop.get()] { l->Run(); });
 

@@ -10,6 +10,9 @@ namespace uavfarm::episode {
 ClosedLoopRunner::ClosedLoopRunner(std::shared_ptr<grpc::Channel> gateway, RunnerOptions options)
     : llm_(std::move(gateway), options.llm), options_(std::move(options)) {}
 
+ClosedLoopRunner::ClosedLoopRunner(InProcessGateway gateway, RunnerOptions options)
+    : llm_(std::move(gateway), options.llm), options_(std::move(options)) {}
+
 std::vector<v1::CapResult> CapResults(const LoopPolicy& policy, const EpisodeContext& context,
                                       const std::vector<v1::IterationRecord>& iterations,
                                       std::vector<int> caps) {

@@ -36,6 +36,8 @@ struct RunnerOptions {
 class ClosedLoopRunner : public EpisodeRunner {
  public:
   ClosedLoopRunner(std::shared_ptr<grpc::Channel> gateway, RunnerOptions options);
+  // The gateway is called in-process, without RPC (the embedded farm).
+  ClosedLoopRunner(InProcessGateway gateway, RunnerOptions options);
 
   absl::StatusOr<v1::EpisodeResult> Run(const v1::EpisodeSpec& episode,
                                         const std::atomic<bool>& cancelled) override;

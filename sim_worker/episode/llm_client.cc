@@ -33,8 +33,21 @@ void SleepUnlessCancelled(double seconds, const std::atomic<bool>& cancelled) {
 LlmClient::LlmClient(std::shared_ptr<grpc::Channel> gateway, LlmClientOptions options)
     : stub_(v1::LlmGateway::NewStub(std::move(gateway))), options_(std::move(options)) {}
 
+LlmClient::LlmClient(InProcessGateway gateway, LlmClientOptions options)
+    : in_process_(std::move(gateway)), options_(std::move(options)) {}
+
 absl::StatusOr<v1::CompleteResponse> LlmClient::Complete(
     const v1::CompleteRequest& request, const std::atomic<bool>& cancelled) const {
+  if (in_process_) {
+    if (cancelled.load()) return absl::CancelledError("episode cancelled");
+    absl::StatusOr<v1::CompleteResponse> response =
+        in_process_(request, absl::Now() + absl::Seconds(options_.rpc_timeout_s));
+    if (!response.ok()) {
+      return absl::Status(response.status().code(),
+                          absl::StrCat("gateway: ", response.status().message()));
+    }
+    return response;
+  }
   absl::Time first_failure = absl::InfinitePast();
   double backoff = options_.initial_backoff_s;
   for (int attempt = 1;; ++attempt) {

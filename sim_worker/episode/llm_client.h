@@ -12,10 +12,12 @@
 #define UAVFARM_SIM_WORKER_EPISODE_LLM_CLIENT_H_
 
 #include <atomic>
+#include <functional>
 #include <memory>
 #include <string>
 
 #include "absl/status/statusor.h"
+#include "absl/time/time.h"
 #include "grpcpp/channel.h"
 #include "uavfarm/v1/llm.grpc.pb.h"
 
@@ -30,9 +32,17 @@ struct LlmClientOptions {
   std::string bearer_token;         // Sent as "authorization: Bearer ..." when non-empty.
 };
 
+// A gateway in this very process, called without RPC: the request, and the deadline an RPC
+// would carry (now + rpc_timeout_s).
+using InProcessGateway = std::function<absl::StatusOr<v1::CompleteResponse>(
+    const v1::CompleteRequest& request, absl::Time deadline)>;
+
 class LlmClient {
  public:
   LlmClient(std::shared_ptr<grpc::Channel> gateway, LlmClientOptions options);
+  // Calls `gateway` directly. It cannot be unreachable, so nothing is retried; its errors
+  // come back as the RPC's would.
+  LlmClient(InProcessGateway gateway, LlmClientOptions options);
 
   absl::StatusOr<v1::CompleteResponse> Complete(const v1::CompleteRequest& request,
                                                 const std::atomic<bool>& cancelled) const;
@@ -40,7 +50,8 @@ class LlmClient {
   const LlmClientOptions& options() const { return options_; }
 
  private:
-  std::unique_ptr<v1::LlmGateway::Stub> stub_;
+  std::unique_ptr<v1::LlmGateway::Stub> stub_;  // Null when in_process_ is set.
+  InProcessGateway in_process_;
   LlmClientOptions options_;
 };
 

@@ -41,11 +41,47 @@ void SetDeadline(grpc::ClientContext* ctx, double seconds) {
                     std::chrono::milliseconds(static_cast<int64_t>(seconds * 1000)));
 }
 
+class RpcCoordinatorLink final : public CoordinatorLink {
+ public:
+  explicit RpcCoordinatorLink(std::shared_ptr<grpc::Channel> channel)
+      : stub_(v1::Coordinator::NewStub(std::move(channel))) {}
+
+  grpc::Status LeaseEpisodes(const v1::LeaseEpisodesRequest& request,
+                             v1::LeaseEpisodesResponse* response, double timeout_s) override {
+    grpc::ClientContext ctx;
+    SetDeadline(&ctx, timeout_s);
+    return stub_->LeaseEpisodes(&ctx, request, response);
+  }
+  grpc::Status ReportEpisode(const v1::ReportEpisodeRequest& request,
+                             v1::ReportEpisodeResponse* response, double timeout_s) override {
+    grpc::ClientContext ctx;
+    SetDeadline(&ctx, timeout_s);
+    return stub_->ReportEpisode(&ctx, request, response);
+  }
+  grpc::Status Heartbeat(const v1::HeartbeatRequest& request, v1::HeartbeatResponse* response,
+                         double timeout_s) override {
+    grpc::ClientContext ctx;
+    SetDeadline(&ctx, timeout_s);
+    return stub_->Heartbeat(&ctx, request, response);
+  }
+
+ private:
+  std::unique_ptr<v1::Coordinator::Stub> stub_;
+};
+
 }  // namespace
+
+std::shared_ptr<CoordinatorLink> CoordinatorOverRpc(std::shared_ptr<grpc::Channel> channel) {
+  return std::make_shared<RpcCoordinatorLink>(std::move(channel));
+}
 
 PullLoop::PullLoop(std::shared_ptr<grpc::Channel> coordinator, episode::EpisodeRunner* runner,
                    PullLoopOptions options)
-    : stub_(v1::Coordinator::NewStub(coordinator)), runner_(runner), options_(std::move(options)) {
+    : PullLoop(CoordinatorOverRpc(std::move(coordinator)), runner, std::move(options)) {}
+
+PullLoop::PullLoop(std::shared_ptr<CoordinatorLink> coordinator, episode::EpisodeRunner* runner,
+                   PullLoopOptions options)
+    : coordinator_(std::move(coordinator)), runner_(runner), options_(std::move(options)) {
   heartbeat_ = std::thread([this] { HeartbeatLoop(); });
 }
 
@@ -110,9 +146,7 @@ void PullLoop::HeartbeatLoop() {
     req.set_worker_id(options_.worker_id);
     req.add_lease_ids(lease);
     v1::HeartbeatResponse resp;
-    grpc::ClientContext ctx;
-    SetDeadline(&ctx, options_.rpc_timeout_s);
-    grpc::Status status = stub_->Heartbeat(&ctx, req, &resp);
+    grpc::Status status = coordinator_->Heartbeat(req, &resp, options_.rpc_timeout_s);
     NoteRpc("Heartbeat", status);
     if (!status.ok()) continue;  // Retried next period.
     if (resp.expired_lease_ids_size() > 0 && cancel) *cancel = true;
@@ -126,9 +160,7 @@ bool PullLoop::Report(const std::string& lease_id, const v1::EpisodeResult& resu
     req.set_lease_id(lease_id);
     *req.mutable_result() = result;
     v1::ReportEpisodeResponse resp;
-    grpc::ClientContext ctx;
-    SetDeadline(&ctx, options_.rpc_timeout_s);
-    grpc::Status s = stub_->ReportEpisode(&ctx, req, &resp);
+    grpc::Status s = coordinator_->ReportEpisode(req, &resp, options_.rpc_timeout_s);
     NoteRpc("ReportEpisode", s);
     if (s.ok()) {
       if (options_.log_episodes) {
@@ -157,9 +189,7 @@ void PullLoop::Run() {
     req.set_worker_id(options_.worker_id);
     req.set_max_episodes(1);
     v1::LeaseEpisodesResponse resp;
-    grpc::ClientContext ctx;
-    SetDeadline(&ctx, options_.rpc_timeout_s);
-    grpc::Status s = stub_->LeaseEpisodes(&ctx, req, &resp);
+    grpc::Status s = coordinator_->LeaseEpisodes(req, &resp, options_.rpc_timeout_s);
     NoteRpc("LeaseEpisodes", s);
     if (!s.ok()) {
       Backoff(&failures);

@@ -23,6 +23,23 @@
 
 namespace uavfarm::worker {
 
+// The three coordinator calls a worker makes. Over RPC for a worker process; the embedded farm
+// calls its coordinator's service directly instead, which saves two thread hand-offs per call.
+// Both report the same grpc::Status codes, so the loop treats them alike. Thread-safe.
+class CoordinatorLink {
+ public:
+  virtual ~CoordinatorLink() = default;
+  virtual grpc::Status LeaseEpisodes(const v1::LeaseEpisodesRequest& request,
+                                     v1::LeaseEpisodesResponse* response, double timeout_s) = 0;
+  virtual grpc::Status ReportEpisode(const v1::ReportEpisodeRequest& request,
+                                     v1::ReportEpisodeResponse* response, double timeout_s) = 0;
+  virtual grpc::Status Heartbeat(const v1::HeartbeatRequest& request,
+                                 v1::HeartbeatResponse* response, double timeout_s) = 0;
+};
+
+// A link to the coordinator behind `channel`; each call's deadline is `timeout_s` from now.
+std::shared_ptr<CoordinatorLink> CoordinatorOverRpc(std::shared_ptr<grpc::Channel> channel);
+
 struct PullLoopOptions {
   std::string worker_id;          // Stable, unique name of this worker.
   double heartbeat_s = 2;         // Heartbeat period; keep well below the lease TTL.
@@ -37,6 +54,8 @@ struct PullLoopOptions {
 class PullLoop {
  public:
   PullLoop(std::shared_ptr<grpc::Channel> coordinator, episode::EpisodeRunner* runner,
+           PullLoopOptions options);
+  PullLoop(std::shared_ptr<CoordinatorLink> coordinator, episode::EpisodeRunner* runner,
            PullLoopOptions options);
   ~PullLoop();
 
@@ -54,7 +73,7 @@ class PullLoop {
   // Logs `status` of `method` when its code differs from the last one logged.
   void NoteRpc(const char* method, const grpc::Status& status);
 
-  std::unique_ptr<v1::Coordinator::Stub> stub_;
+  std::shared_ptr<CoordinatorLink> coordinator_;
   episode::EpisodeRunner* runner_;
   PullLoopOptions options_;
   std::atomic<bool> stop_{false};

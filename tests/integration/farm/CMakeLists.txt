@@ -2,7 +2,7 @@
 if(TARGET uavfarm-worker AND TARGET uavfarm-gateway)
   uavfarm_test(farm_fault_test
     SOURCES fault_test.cc
-    LIBS uavfarm_coordinator)
+    LIBS uavfarm_coordinator uavfarm_embedded)
   add_dependencies(farm_fault_test uavfarm uavfarm-worker uavfarm-coordinator uavfarm-gateway)
 endif()
 

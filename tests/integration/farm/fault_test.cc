@@ -8,6 +8,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/time/clock.h"
+#include "coordinator/embedded.h"
 #include "coordinator/journal.h"
 #include "gmock/gmock.h"
 #include "grpcpp/create_channel.h"
@@ -237,6 +238,24 @@ TEST(FaultTest, GatewayDownForTwentySecondsStillCompletes) {
   ASSERT_TRUE(farm.WaitUntil(id, kEpisodes, 240)) << "logs in " << farm.dir();
   EXPECT_EQ(farm.Status(id).failed(), 0);
   EXPECT_EQ(farm.Report(id), reference);
+}
+
+// The embedded farm calls its coordinator and gateway directly instead of over RPC; that must
+// change nothing a user sees: same episodes, same report as worker processes over gRPC.
+TEST(FaultTest, EmbeddedRunReportsByteForByteWhatTheProcessFarmReports) {
+  const std::string& reference = ReferenceReport();
+  ASSERT_FALSE(reference.empty());
+  coordinator::EmbeddedOptions options;
+  options.run_root = (std::filesystem::path(::testing::TempDir()) /
+                      absl::StrCat("farm-embedded-", getpid()))
+                         .string();
+  std::filesystem::remove_all(options.run_root);
+  options.workers = 2;
+  options.progress = nullptr;
+  absl::StatusOr<coordinator::EmbeddedResult> run = coordinator::RunEmbedded(FaultSpec(), options);
+  ASSERT_TRUE(run.ok()) << run.status();
+  EXPECT_EQ(run->status.done(), kEpisodes);
+  EXPECT_EQ(run->report_md, reference);
 }
 
 TEST(FaultTest, MalformedSpecsAndUnknownIdsFailClearlyAndWriteNothing) {
