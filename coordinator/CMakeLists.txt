@@ -10,11 +10,13 @@ add_library(uavfarm_coordinator
   report_page.cc
   server.cc
   service.cc
-  spec.cc)
+  spec.cc
+  svg_png.cc)
 uavfarm_target(uavfarm_coordinator)
 target_link_libraries(uavfarm_coordinator PUBLIC
   uavfarm_protos uavfarm_datasets uavfarm_scoring uavfarm_episode uavfarm_rpc
   gRPC::grpc++ SQLite::SQLite3 OpenSSL::Crypto nlohmann_json::nlohmann_json absl::status absl::statusor absl::strings absl::synchronization absl::time)
+target_link_libraries(uavfarm_coordinator PRIVATE PkgConfig::RSVG)
 
 add_library(uavfarm_embedded embedded.cc synthetic_plan.cc cli/progress.cc)
 uavfarm_target(uavfarm_embedded)

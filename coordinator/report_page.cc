@@ -1,24 +1,14 @@
 #include "coordinator/report_page.h"
 
-#include <spawn.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
-#include <algorithm>
-#include <cmath>
-#include <cstdlib>
 #include <filesystem>
-#include <thread>
 #include <utility>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
-#include "absl/strings/str_split.h"
 #include "absl/time/time.h"
+#include "coordinator/svg_png.h"
 #include "google/protobuf/text_format.h"
-
-extern char** environ;
 
 namespace uavfarm::coordinator {
 namespace {
@@ -124,79 +114,6 @@ std::string RenderReportPage(const Report& report, const ReportPageInfo& info,
   return out;
 }
 
-std::string FindRsvgConvert() {
-  const char* path = std::getenv("PATH");
-  if (path == nullptr) return "";
-  for (absl::string_view dir : absl::StrSplit(path, ':', absl::SkipEmpty())) {
-    const std::string candidate = absl::StrCat(dir, "/rsvg-convert");
-    if (::access(candidate.c_str(), X_OK) == 0) return candidate;
-  }
-  return "";
-}
-
-namespace {
-
-struct Conversion {
-  std::string svg, png, tmp;
-  pid_t pid = 0;
-  absl::Status status;
-};
-
-void StartConversion(const std::string& program, Conversion* c) {
-  c->tmp = c->png + ".tmp";
-  std::vector<std::string> args = {program, "--format", "png", "--output", c->tmp, c->svg};
-  std::vector<char*> argv;
-  for (std::string& a : args) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  if (int rc = posix_spawn(&c->pid, program.c_str(), nullptr, nullptr, argv.data(), environ);
-      rc != 0) {
-    c->pid = 0;
-    c->status = absl::UnavailableError(absl::StrCat(program, ": cannot start (errno ", rc, ")"));
-  }
-}
-
-void FinishConversion(const std::string& program, Conversion* c) {
-  if (c->pid == 0) return;
-  int status = 0;
-  std::error_code ec;
-  if (waitpid(c->pid, &status, 0) != c->pid || !WIFEXITED(status) || WEXITSTATUS(status) != 0) {
-    fs::remove(c->tmp, ec);
-    c->status = absl::UnavailableError(
-        absl::StrCat(program, " failed converting ", c->svg, " (status ", status, ")"));
-    return;
-  }
-  fs::rename(c->tmp, c->png, ec);
-  if (ec) c->status = absl::DataLossError(absl::StrCat(c->png, ": ", ec.message()));
-}
-
-}  // namespace
-
-std::vector<absl::Status> ConvertSvgsToPng(
-    const std::string& program, const std::vector<std::pair<std::string, std::string>>& files) {
-  // One rsvg-convert process per figure, as many at a time as there are cores: each is a
-  // short, single-threaded process, and a report has several figures.
-  const size_t parallel = std::max(1u, std::thread::hardware_concurrency());
-  std::vector<Conversion> conversions(files.size());
-  for (size_t i = 0; i < files.size(); ++i) {
-    conversions[i].svg = files[i].first;
-    conversions[i].png = files[i].second;
-  }
-  for (size_t started = 0, finished = 0; finished < conversions.size();) {
-    while (started < conversions.size() && started - finished < parallel) {
-      StartConversion(program, &conversions[started++]);
-    }
-    FinishConversion(program, &conversions[finished++]);
-  }
-  std::vector<absl::Status> out;
-  for (Conversion& c : conversions) out.push_back(std::move(c.status));
-  return out;
-}
-
-absl::Status ConvertSvgToPng(const std::string& program, const std::string& svg_path,
-                             const std::string& png_path) {
-  return ConvertSvgsToPng(program, {{svg_path, png_path}}).front();
-}
-
 absl::Status WriteReportArtifacts(const Report& report, const ReportPageInfo& info,
                                   const std::string& run_dir, const ArtifactOptions& options) {
   const std::string dir = (fs::path(run_dir) / "report").string();
@@ -207,20 +124,18 @@ absl::Status WriteReportArtifacts(const Report& report, const ReportPageInfo& in
     return absl::InternalError("cannot print the sweep spec as text");
   }
   if (absl::Status s = WriteFileAtomically(dir + "/spec.textproto", spec_text); !s.ok()) return s;
-  const std::string rsvg =
-      options.rsvg_convert == "auto" ? FindRsvgConvert() : options.rsvg_convert;
-  std::vector<std::pair<std::string, std::string>> pngs;
+  std::vector<std::pair<absl::string_view, std::string>> pngs;
   for (const Figure& f : report.figures) {
     const std::string svg = absl::StrCat(dir, "/", f.label, ".svg");
     if (absl::Status s = WriteFileAtomically(svg, f.svg); !s.ok()) return s;
-    // A PNG is a convenience: when conversion fails the page links the SVG alone, and a PNG
+    // A PNG is a convenience: when rendering fails the page links the SVG alone, and a PNG
     // left from an earlier report must not pass for this one.
     const std::string png = absl::StrCat(dir, "/", f.label, ".png");
     std::error_code ec;
     fs::remove(png, ec);
-    pngs.emplace_back(svg, png);
+    pngs.emplace_back(f.svg, png);
   }
-  if (!rsvg.empty()) (void)ConvertSvgsToPng(rsvg, pngs);
+  if (options.png) (void)RenderSvgsToPng(pngs);
   return WriteFileAtomically((fs::path(run_dir) / "report.md").string(),
                              RenderReportPage(report, info, run_dir));
 }

@@ -2,8 +2,8 @@
 //
 // WriteReportArtifacts writes, under a run directory:
 //   report/tables.{md,json,tex} and one CSV per table (WriteReportFiles),
-//   report/<figure>.svg for every figure, and report/<figure>.png when rsvg-convert is
-//   available (ArtifactOptions::rsvg_convert),
+//   report/<figure>.svg for every figure, and report/<figure>.png beside it (unless
+//   ArtifactOptions::png is off, or that figure fails to render: the page then links the SVG),
 //   report/spec.textproto, the sweep spec as journalled (what the reproduce command submits),
 //   report.md, the page: its first line names the run, the LLM (or "SYNTHETIC LLM"), the spec
 //   and the seed; then dates from the journal (never the clock), totals of calls, tokens and
@@ -36,8 +36,7 @@ struct ReportPageInfo {
 };
 
 struct ArtifactOptions {
-  // "auto": use rsvg-convert from PATH when there is one; "": no PNG; else the program's path.
-  std::string rsvg_convert = "auto";
+  bool png = true;  // Also write report/<figure>.png (coordinator/svg_png.h).
 };
 
 // The page for `report`, linking only those of its files that exist under `run_dir`.
@@ -48,17 +47,6 @@ std::string RenderReportPage(const Report& report, const ReportPageInfo& info,
 absl::Status WriteReportArtifacts(const Report& report, const ReportPageInfo& info,
                                   const std::string& run_dir,
                                   const ArtifactOptions& options = {});
-
-// rsvg-convert's path from PATH, or "" when it is not installed.
-std::string FindRsvgConvert();
-
-// Converts an SVG file to PNG with rsvg-convert at `program`; Unavailable when it fails.
-absl::Status ConvertSvgToPng(const std::string& program, const std::string& svg_path,
-                             const std::string& png_path);
-
-// Converts each (svg, png) pair, several at a time; one status per pair, in order.
-std::vector<absl::Status> ConvertSvgsToPng(
-    const std::string& program, const std::vector<std::pair<std::string, std::string>>& files);
 
 // "2025-03-04 05:06:07 UTC" for journal wall seconds.
 std::string FormatUtc(double unix_seconds);

@@ -19,6 +19,7 @@
 #include "coordinator/journal.h"
 #include "coordinator/report.h"
 #include "coordinator/report_page.h"
+#include "coordinator/svg_png.h"
 
 ABSL_FLAG(std::string, episode, "", "plot: the episode id to draw");
 ABSL_FLAG(int, iteration, -1,
@@ -137,10 +138,13 @@ int RunPlot(const Args& args) {
       return Fail(1, std::string(s.message()));
     }
     std::printf("%s\n", out.c_str());
-    const std::string rsvg = coordinator::FindRsvgConvert();
-    if (!rsvg.empty() && fs::path(out).extension() == ".svg") {
+    if (fs::path(out).extension() == ".svg") {
       const std::string png = fs::path(out).replace_extension(".png").string();
-      if (coordinator::ConvertSvgToPng(rsvg, out, png).ok()) std::printf("%s\n", png.c_str());
+      if (absl::Status s = coordinator::RenderSvgToPng(*svg, png); s.ok()) {
+        std::printf("%s\n", png.c_str());
+      } else {
+        std::fprintf(stderr, "uavfarm plot: no PNG: %s\n", std::string(s.message()).c_str());
+      }
     }
     return 0;
   }

@@ -1,4 +1,5 @@
 // The report page of a journalled sweep, written by the coordinator's finisher.
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <regex>
@@ -10,6 +11,7 @@
 #include "coordinator/finisher.h"
 #include "coordinator/journal.h"
 #include "coordinator/report_page.h"
+#include "coordinator/svg_png.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "tests/unit/report/fixture.h"
@@ -83,7 +85,7 @@ TEST(ReportPageTest, FinisherWritesAPageThatLinksEveryFileAndOnlyFilesThatExist)
   Fixture f = MakeFixture("gpt-test");
   Journalled j = Journal(root, f);
   coordinator::ArtifactOptions artifacts;
-  artifacts.rsvg_convert = "";  // PNGs are tested on their own below.
+  artifacts.png = false;  // PNGs are tested on their own below.
   auto finisher = coordinator::MakeReportFinisher(root.string(), artifacts);
   ASSERT_TRUE(finisher(j.journal.get(), j.row, j.results).ok());
 
@@ -135,7 +137,7 @@ TEST(ReportPageTest, SyntheticRunsSayItOnTheFirstLine) {
   Fixture f = MakeFixture("synthetic-errmodel-1");
   Journalled j = Journal(root, f);
   coordinator::ArtifactOptions artifacts;
-  artifacts.rsvg_convert = "";
+  artifacts.png = false;
   ASSERT_TRUE(coordinator::MakeReportFinisher(root.string(), artifacts)(j.journal.get(), j.row,
                                                                          j.results)
                   .ok());
@@ -149,7 +151,7 @@ TEST(ReportPageTest, SameJournalGivesByteIdenticalArtifacts) {
   Fixture f = MakeFixture("gpt-test");
   Journalled j = Journal(root, f);
   coordinator::ArtifactOptions artifacts;
-  artifacts.rsvg_convert = "";
+  artifacts.png = false;
   auto finisher = coordinator::MakeReportFinisher(root.string(), artifacts);
   ASSERT_TRUE(finisher(j.journal.get(), j.row, j.results).ok());
   std::map<std::string, std::string> first;
@@ -167,7 +169,7 @@ TEST(ReportPageTest, EvalAccuracyBesideTheRunJoinsTheReportAndABrokenOneIsNoted)
   fs::create_directories(root / "golden");
   std::ofstream(root / "golden/eval-accuracy.json") << EvalAccuracyJson();
   coordinator::ArtifactOptions artifacts;
-  artifacts.rsvg_convert = "";
+  artifacts.png = false;
   auto finisher = coordinator::MakeReportFinisher(root.string(), artifacts);
   ASSERT_TRUE(finisher(j.journal.get(), j.row, j.results).ok());
   std::string page = Read(root / "golden/report.md");
@@ -182,10 +184,7 @@ TEST(ReportPageTest, EvalAccuracyBesideTheRunJoinsTheReportAndABrokenOneIsNoted)
   EXPECT_FALSE(absl::StrContains(page, "](report/eval-accuracy-bars.svg)"));
 }
 
-TEST(ReportPageTest, PngsAreWrittenAndLinkedWhenRsvgConvertIsInstalled) {
-  const std::string rsvg = coordinator::FindRsvgConvert();
-  ASSERT_FALSE(rsvg.empty()) << "rsvg-convert not on PATH; scripts/setup-deps installs "
-                                "librsvg2-bin";
+TEST(ReportPageTest, PngsAreRenderedBesideTheSvgsAndLinked) {
   const fs::path root = FreshDir("png");
   Fixture f = MakeFixture("gpt-test");
   Journalled j = Journal(root, f);
@@ -196,16 +195,56 @@ TEST(ReportPageTest, PngsAreWrittenAndLinkedWhenRsvgConvertIsInstalled) {
   const std::string bytes = Read(png);
   EXPECT_THAT(bytes, StartsWith("\x89PNG\r\n\x1a\n"));
   EXPECT_GT(bytes.size(), 5000u);  // A rendered figure, not an empty canvas.
+  // The canvas is the SVG's own size: width and height are big-endian in the IHDR chunk.
+  const std::string svg = Read(root / "golden/report/sr-vs-cap-demo-advanced.svg");
+  auto be32 = [&](size_t at) {
+    return (static_cast<uint32_t>(static_cast<unsigned char>(bytes[at])) << 24) |
+           (static_cast<uint32_t>(static_cast<unsigned char>(bytes[at + 1])) << 16) |
+           (static_cast<uint32_t>(static_cast<unsigned char>(bytes[at + 2])) << 8) |
+           static_cast<uint32_t>(static_cast<unsigned char>(bytes[at + 3]));
+  };
+  std::smatch size;
+  ASSERT_TRUE(std::regex_search(svg, size, std::regex("<svg[^>]* width=\"([0-9.]+)\" height=\"([0-9.]+)\"")));
+  EXPECT_EQ(be32(16), std::ceil(std::stod(size[1])));
+  EXPECT_EQ(be32(20), std::ceil(std::stod(size[2])));
   EXPECT_THAT(Read(root / "golden/report.md"),
               HasSubstr("[PNG](report/sr-vs-cap-demo-advanced.png)"));
-  // A failing converter leaves no PNG behind and no link to one.
-  coordinator::ArtifactOptions broken;
-  broken.rsvg_convert = "/bin/false";
-  ASSERT_TRUE(coordinator::MakeReportFinisher(root.string(), broken)(j.journal.get(), j.row,
+  // Rendering again gives the same bytes (reports are compared byte for byte).
+  ASSERT_TRUE(coordinator::MakeReportFinisher(root.string())(j.journal.get(), j.row, j.results)
+                  .ok());
+  EXPECT_EQ(Read(png), bytes);
+  // Without PNGs the old one is gone and the page links the SVG alone.
+  coordinator::ArtifactOptions no_png;
+  no_png.png = false;
+  ASSERT_TRUE(coordinator::MakeReportFinisher(root.string(), no_png)(j.journal.get(), j.row,
                                                                       j.results)
                   .ok());
   EXPECT_FALSE(fs::exists(png));
   EXPECT_FALSE(absl::StrContains(Read(root / "golden/report.md"), ".png"));
+}
+
+TEST(SvgPngTest, AnSvgThatDoesNotParseIsAnErrorNamingItsFileAndLeavesNoFile) {
+  const fs::path root = FreshDir("png-bad");
+  const std::string png = (root / "broken.png").string();
+  absl::Status s = coordinator::RenderSvgToPng("<svg this is not xml", png);
+  EXPECT_EQ(s.code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(std::string(s.message()), HasSubstr("broken.png: the SVG does not parse"));
+  EXPECT_FALSE(fs::exists(png));
+  EXPECT_FALSE(fs::exists(png + ".tmp"));
+  // One bad figure among good ones fails alone.
+  const std::string good =
+      "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"40\" height=\"30\">"
+      "<rect width=\"40\" height=\"30\" fill=\"#336699\"/></svg>";
+  std::vector<absl::Status> all = coordinator::RenderSvgsToPng(
+      {{good, (root / "a.png").string()}, {"", (root / "b.png").string()},
+       {good, (root / "c.png").string()}});
+  ASSERT_EQ(all.size(), 3u);
+  EXPECT_TRUE(all[0].ok()) << all[0];
+  EXPECT_FALSE(all[1].ok());
+  EXPECT_TRUE(all[2].ok()) << all[2];
+  EXPECT_TRUE(fs::is_regular_file(root / "a.png"));
+  EXPECT_FALSE(fs::exists(root / "b.png"));
+  EXPECT_EQ(Read(root / "a.png"), Read(root / "c.png"));
 }
 
 }  // namespace

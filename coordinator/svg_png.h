@@ -1,0 +1,33 @@
+// PNG copies of the report's SVG figures, rendered in this process with librsvg and cairo.
+//
+// A PNG is a convenience for places that do not show SVG; the SVG stays the figure of record.
+// Rendering follows rsvg-convert's defaults (96 dpi, the document's own size, transparent
+// background), so a figure looks the same as it did when each one took an rsvg-convert
+// process; in-process it costs no process start-up and one font set-up per thread instead of
+// one per figure (docs/decisions.md). The same SVG always gives the same PNG bytes.
+// Thread-safe: every call uses its own librsvg handle and cairo surface.
+#ifndef UAVFARM_COORDINATOR_SVG_PNG_H_
+#define UAVFARM_COORDINATOR_SVG_PNG_H_
+
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "absl/status/status.h"
+#include "absl/strings/string_view.h"
+
+namespace uavfarm::coordinator {
+
+// Renders the SVG document `svg` to a PNG file at `png_path`, written atomically: on any error
+// no file is left there. InvalidArgument (naming `png_path`'s figure) for a document librsvg
+// cannot parse or render or that has no size; DataLoss when the file cannot be written.
+absl::Status RenderSvgToPng(absl::string_view svg, const std::string& png_path);
+
+// RenderSvgToPng for every (svg document, png path) pair, up to one thread per core; one
+// status per pair, in order.
+std::vector<absl::Status> RenderSvgsToPng(
+    const std::vector<std::pair<absl::string_view, std::string>>& figures);
+
+}  // namespace uavfarm::coordinator
+
+#endif  // UAVFARM_COORDINATOR_SVG_PNG_H_
