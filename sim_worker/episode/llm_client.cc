@@ -16,8 +16,8 @@
 namespace uavfarm::episode {
 namespace {
 
-bool GatewayUnreachable(grpc::StatusCode code) {
-  return code == grpc::StatusCode::UNAVAILABLE || code == grpc::StatusCode::DEADLINE_EXCEEDED;
+bool GatewayUnreachable(absl::StatusCode code) {
+  return code == absl::StatusCode::kUnavailable || code == absl::StatusCode::kDeadlineExceeded;
 }
 
 // Sleeps up to `seconds`, waking early when `cancelled` turns true.
@@ -36,43 +36,43 @@ LlmClient::LlmClient(std::shared_ptr<grpc::Channel> gateway, LlmClientOptions op
 LlmClient::LlmClient(InProcessGateway gateway, LlmClientOptions options)
     : in_process_(std::move(gateway)), options_(std::move(options)) {}
 
+absl::StatusOr<v1::CompleteResponse> LlmClient::CallOnce(
+    const v1::CompleteRequest& request) const {
+  if (in_process_) {
+    return in_process_(request, absl::Now() + absl::Seconds(options_.rpc_timeout_s));
+  }
+  grpc::ClientContext context;
+  context.set_deadline(std::chrono::system_clock::now() +
+                       std::chrono::milliseconds(
+                           static_cast<int64_t>(options_.rpc_timeout_s * 1000)));
+  if (!options_.bearer_token.empty()) {
+    context.AddMetadata("authorization", absl::StrCat("Bearer ", options_.bearer_token));
+  }
+  v1::CompleteResponse response;
+  const grpc::Status status = stub_->Complete(&context, request, &response);
+  if (status.ok()) return response;
+  return absl::Status(static_cast<absl::StatusCode>(status.error_code()), status.error_message());
+}
+
 absl::StatusOr<v1::CompleteResponse> LlmClient::Complete(
     const v1::CompleteRequest& request, const std::atomic<bool>& cancelled) const {
-  if (in_process_) {
-    if (cancelled.load()) return absl::CancelledError("episode cancelled");
-    absl::StatusOr<v1::CompleteResponse> response =
-        in_process_(request, absl::Now() + absl::Seconds(options_.rpc_timeout_s));
-    if (!response.ok()) {
-      return absl::Status(response.status().code(),
-                          absl::StrCat("gateway: ", response.status().message()));
-    }
-    return response;
-  }
   absl::Time first_failure = absl::InfinitePast();
   double backoff = options_.initial_backoff_s;
   for (int attempt = 1;; ++attempt) {
     if (cancelled.load()) return absl::CancelledError("episode cancelled");
-    grpc::ClientContext context;
-    context.set_deadline(std::chrono::system_clock::now() +
-                         std::chrono::milliseconds(
-                             static_cast<int64_t>(options_.rpc_timeout_s * 1000)));
-    if (!options_.bearer_token.empty()) {
-      context.AddMetadata("authorization", absl::StrCat("Bearer ", options_.bearer_token));
-    }
-    v1::CompleteResponse response;
-    const grpc::Status status = stub_->Complete(&context, request, &response);
-    if (status.ok()) return response;
-    const auto code = static_cast<absl::StatusCode>(status.error_code());
-    if (!GatewayUnreachable(status.error_code())) {
-      return absl::Status(code, absl::StrCat("gateway: ", status.error_message()));
+    absl::StatusOr<v1::CompleteResponse> response = CallOnce(request);
+    if (response.ok()) return response;
+    const absl::Status& status = response.status();
+    if (!GatewayUnreachable(status.code())) {
+      return absl::Status(status.code(), absl::StrCat("gateway: ", status.message()));
     }
     const absl::Time now = absl::Now();
     if (first_failure == absl::InfinitePast()) first_failure = now;
     const double waited = absl::ToDoubleSeconds(now - first_failure);
     if (waited >= options_.unavailable_retry_s) {
-      return absl::Status(code, absl::StrCat("gateway unreachable for ",
-                                             static_cast<int>(waited), " s after ", attempt,
-                                             " tries: ", status.error_message()));
+      return absl::Status(status.code(), absl::StrCat("gateway unreachable for ",
+                                                      static_cast<int>(waited), " s after ",
+                                                      attempt, " tries: ", status.message()));
     }
     SleepUnlessCancelled(std::min(backoff, options_.unavailable_retry_s - waited), cancelled);
     backoff = std::min(backoff * 2, options_.max_backoff_s);

@@ -40,8 +40,8 @@ using InProcessGateway = std::function<absl::StatusOr<v1::CompleteResponse>(
 class LlmClient {
  public:
   LlmClient(std::shared_ptr<grpc::Channel> gateway, LlmClientOptions options);
-  // Calls `gateway` directly. It cannot be unreachable, so nothing is retried; its errors
-  // come back as the RPC's would.
+  // Calls `gateway` directly; its errors are handled as the RPC's would be (UNAVAILABLE and
+  // DEADLINE_EXCEEDED, which the gateway returns when a provider stayed down, are retried).
   LlmClient(InProcessGateway gateway, LlmClientOptions options);
 
   absl::StatusOr<v1::CompleteResponse> Complete(const v1::CompleteRequest& request,
@@ -50,6 +50,9 @@ class LlmClient {
   const LlmClientOptions& options() const { return options_; }
 
  private:
+  // One call, over RPC or in-process, with the gRPC code as the absl code.
+  absl::StatusOr<v1::CompleteResponse> CallOnce(const v1::CompleteRequest& request) const;
+
   std::unique_ptr<v1::LlmGateway::Stub> stub_;  // Null when in_process_ is set.
   InProcessGateway in_process_;
   LlmClientOptions options_;

@@ -485,6 +485,46 @@ TEST(ClosedLoopTest, GatewayThatStaysDownFailsTheAttempt) {
   EXPECT_THAT(r.status().message(), HasSubstr("generator call of iteration 0"));
 }
 
+// The embedded farm's runner calls its gateway in-process: the same episode as over RPC, and
+// the gateway's errors handled as they are over RPC (UNAVAILABLE retried, others returned).
+TEST(ClosedLoopTest, InProcessGatewayRunsTheSameEpisodeAndErrorsAsOverRpc) {
+  ScriptedGateway over_rpc(Replies({kWrong, kCorrect}, "North"));
+  absl::StatusOr<v1::EpisodeResult> expected = RunEpisode(over_rpc, Spec("clgsce", 3));
+  ASSERT_TRUE(expected.ok()) << expected.status();
+
+  ScriptedGateway local(Replies({kWrong, kCorrect}, "North"));
+  int outages = 2;  // The provider is down for the first two calls.
+  ClosedLoopRunner runner(
+      [&](const v1::CompleteRequest& request,
+          absl::Time deadline) -> absl::StatusOr<v1::CompleteResponse> {
+        EXPECT_GT(deadline, absl::Now() + absl::Seconds(FastOptions().llm.rpc_timeout_s - 5));
+        if (outages-- > 0) return absl::UnavailableError("provider down");
+        return local.Core().Complete(request, deadline);
+      },
+      FastOptions());
+  std::atomic<bool> cancelled{false};
+  absl::StatusOr<v1::EpisodeResult> got = runner.Run(Spec("clgsce", 3), cancelled);
+  ASSERT_TRUE(got.ok()) << got.status();
+  ASSERT_EQ(got->iterations_size(), expected->iterations_size());
+  ASSERT_EQ(got->iterations_size(), 2);
+  for (int i = 0; i < got->iterations_size(); ++i) {
+    EXPECT_EQ(got->iterations(i).code(), expected->iterations(i).code());
+    EXPECT_EQ(got->iterations(i).observation(), expected->iterations(i).observation());
+    EXPECT_EQ(got->iterations(i).verdict_yes(), expected->iterations(i).verdict_yes());
+    EXPECT_EQ(got->iterations(i).completeness(), expected->iterations(i).completeness());
+  }
+  EXPECT_EQ(local.log().Requests().size(), over_rpc.log().Requests().size());
+
+  ClosedLoopRunner refused(
+      [](const v1::CompleteRequest&, absl::Time) -> absl::StatusOr<v1::CompleteResponse> {
+        return absl::ResourceExhaustedError("sweep budget of $1 spent");
+      },
+      FastOptions());
+  absl::StatusOr<v1::EpisodeResult> r = refused.Run(Spec("clgsce", 3), cancelled);
+  EXPECT_EQ(r.status().code(), absl::StatusCode::kResourceExhausted);
+  EXPECT_THAT(r.status().message(), HasSubstr("gateway: sweep budget of $1 spent"));
+}
+
 TEST(ClosedLoopTest, ExhaustedBudgetFailsTheAttempt) {
   // A budget far below one call's estimated price: the gateway refuses before calling.
   ScriptedGateway gw(Replies({kCorrect}, "North"), "127.0.0.1:0", 1e-9);

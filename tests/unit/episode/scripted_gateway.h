@@ -46,6 +46,8 @@ class ScriptedGateway {
   bool ok() const { return server_ != nullptr; }
   std::string target() const { return server_->grpc_target(); }
   std::shared_ptr<grpc::Channel> Channel() const;
+  // The gateway itself, for runners that call it in-process.
+  gateway::Gateway& Core() { return server_->gateway(); }
   ScriptLog& log() { return *log_; }
   void Stop();
 
