@@ -55,7 +55,8 @@ double StudentTCdf(double t, double df);
 double StudentTQuantile(double p, double df);
 
 // Draws an index uniformly from [0, n) (n >= 1) from one or more mt19937_64 outputs by
-// rejection; the documented draw every bootstrap here uses.
+// rejection; the documented draw every bootstrap here uses: take outputs r until
+// r < 2^64 - 1 - (2^64 - 1) mod n, and return r mod n.
 class SeededIndexSampler {
  public:
   explicit SeededIndexSampler(uint64_t seed) : engine_(seed) {}

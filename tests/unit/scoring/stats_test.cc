@@ -176,6 +176,30 @@ TEST(BootstrapTest, IsBitForBitTheDocumentedProcedure) {
   }
 }
 
+// Published intervals depend on every draw, so the sampler is pinned to its documented
+// definition: for every n the same engine outputs rejected and the same index r mod n,
+// including n = 1, powers of two and n near 2^64, and with n changing between draws.
+TEST(SeededIndexSamplerTest, DrawsWhatTheDocumentedDefinitionDraws) {
+  const uint64_t max = std::numeric_limits<uint64_t>::max();
+  std::vector<uint64_t> ns = {1, 2, 3, 7, 10, 60, 600, 1024, 4294967311ULL,
+                              (1ULL << 63) - 25, (1ULL << 63), (1ULL << 63) + 1, max - 1, max};
+  std::mt19937_64 pick(3);
+  for (int i = 0; i < 50; ++i) ns.push_back(1 + pick() % (1ULL << (1 + pick() % 63)));
+  for (uint64_t seed : {0ULL, 11ULL, 20261213ULL}) {
+    SeededIndexSampler sampler(seed);
+    std::mt19937_64 reference(seed);
+    for (int draw = 0; draw < 20000; ++draw) {
+      // Runs of one n (as a bootstrap draws) and changes of n between them.
+      const uint64_t n = ns[(draw / 7) % ns.size()];
+      uint64_t r;
+      do {
+        r = reference();
+      } while (r >= max - max % n);
+      ASSERT_EQ(sampler.Next(n), r % n) << "seed " << seed << ", draw " << draw << ", n " << n;
+    }
+  }
+}
+
 TEST(BootstrapTest, ThreeValuesGiveMinAndMax) {
   // With n = 3 a resample of three copies of the minimum has probability 1/27 > 2.5%, so the
   // percentile interval is [min, max] for every seed (the paper's Table IV pattern).
