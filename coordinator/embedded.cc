@@ -37,9 +37,9 @@ v1::GatewayConfig SyntheticGateway() {
 }
 
 // The workers' calls go straight to the coordinator's service: same handlers, same journal
-// transactions and status codes, without the two thread hand-offs an RPC costs (the hand-offs
-// were a tenth of the CPU time of a two-worker run; docs/performance.md). The handlers do
-// not read their ServerContext, so a fresh one stands in for the call's.
+// transactions and status codes, without the two thread hand-offs an RPC costs (they left
+// each CPU of a two-worker run about a tenth idle; docs/performance.md). The handlers do not
+// read their ServerContext, so a fresh one stands in for the call's.
 class InProcessCoordinatorLink final : public worker::CoordinatorLink {
  public:
   explicit InProcessCoordinatorLink(CoordinatorService* service) : service_(service) {}

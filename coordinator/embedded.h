@@ -1,9 +1,9 @@
 // The embedded farm behind `uavfarm run`: gateway, coordinator and N workers as threads of one
 // process, with the journal and the LLM cache in the run's directory (runs/NAME/). The workers
 // call the coordinator's service and the gateway directly rather than over RPC (same handlers,
-// same status codes; an RPC's two thread hand-offs cost a two-worker run a tenth of its CPU);
-// the sweep is submitted, watched and reported over in-process gRPC. The same components run
-// as separate processes with no code change.
+// same status codes; an RPC's two thread hand-offs left each CPU of a two-worker run about a
+// tenth idle); the sweep is submitted, watched and reported over in-process gRPC. The same
+// components run as separate processes with no code change.
 //
 // Running a spec whose sweep is already in the journal resumes it; a finished sweep is
 // re-reported from its journal without recomputation.

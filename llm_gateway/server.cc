@@ -144,10 +144,6 @@ absl::StatusOr<std::unique_ptr<GatewayServer>> GatewayServer::Start(
   return server;
 }
 
-std::shared_ptr<grpc::Channel> GatewayServer::InProcessChannel() const {
-  return grpc_server_->InProcessChannel(grpc::ChannelArguments());
-}
-
 std::string GatewayServer::grpc_target() const {
   std::string host = grpc_host_;
   if (host.empty() || host == "0.0.0.0" || host == "[::]") host = "127.0.0.1";

@@ -49,8 +49,7 @@ class GatewayServer {
   int http_port() const { return http_ ? http_->port() : 0; }
   // "127.0.0.1:<port>" style target for grpc::CreateChannel.
   std::string grpc_target() const;
-  // A channel to the gRPC front inside the process (no sockets), for embedded runs.
-  std::shared_ptr<grpc::Channel> InProcessChannel() const;
+  // The service logic itself, which embedded runs call without RPC.
   Gateway& gateway() { return *gateway_; }
 
   void Stop();
