@@ -15,7 +15,7 @@ add_library(uavfarm_coordinator
 uavfarm_target(uavfarm_coordinator)
 target_link_libraries(uavfarm_coordinator PUBLIC
   uavfarm_protos uavfarm_datasets uavfarm_scoring uavfarm_episode uavfarm_rpc
-  gRPC::grpc++ SQLite::SQLite3 OpenSSL::Crypto nlohmann_json::nlohmann_json absl::status absl::statusor absl::strings absl::synchronization absl::time)
+  gRPC::grpc++ SQLite::SQLite3 OpenSSL::Crypto nlohmann_json::nlohmann_json absl::flat_hash_set absl::status absl::statusor absl::strings absl::synchronization absl::time)
 target_link_libraries(uavfarm_coordinator PRIVATE PkgConfig::RSVG)
 
 add_library(uavfarm_embedded embedded.cc synthetic_plan.cc cli/progress.cc)

@@ -86,13 +86,15 @@ CoordinatorService::Tally* CoordinatorService::TallyFor(const std::string& sweep
   Tally& tally = tallies_[sweep_id];
   absl::StatusOr<std::vector<v1::EpisodeResult>> results = journal_->Results(sweep_id);
   if (results.ok()) {
-    for (const v1::EpisodeResult& r : *results) tally.usage.Add(r);
+    for (const v1::EpisodeResult& r : *results) {
+      if (tally.counted.insert(r.episode_id()).second) tally.usage.Add(r);
+    }
   }
   return &tally;
 }
 
 void CoordinatorService::AddToTally(Tally* tally, const v1::EpisodeResult& result, double now) {
-  tally->usage.Add(result);
+  if (tally->counted.insert(result.episode_id()).second) tally->usage.Add(result);
   auto [entry, inserted] = tally->worker_done.try_emplace(result.worker_id(), 0, now);
   ++entry->second.first;
 }

@@ -14,6 +14,7 @@
 #include <memory>
 #include <string>
 
+#include "absl/container/flat_hash_set.h"
 #include "absl/synchronization/mutex.h"
 #include "coordinator/journal.h"
 #include "coordinator/report.h"
@@ -69,6 +70,9 @@ class CoordinatorService final : public v1::Coordinator::Service {
   // LLM usage and per-worker throughput, kept in memory and rebuilt from results on restart.
   struct Tally {
     LlmUsage usage;
+    // Episodes in `usage`: the tally is rebuilt from the journal, which may already hold the
+    // report being added (and any that raced it), so each episode is counted once by id.
+    absl::flat_hash_set<std::string> counted;
     std::map<std::string, std::pair<int, double>> worker_done;  // worker -> (count, first t)
   };
 

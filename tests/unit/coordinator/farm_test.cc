@@ -167,6 +167,48 @@ TEST(FarmTest, TwoWorkersCompleteASweepExactlyOnce) {
   EXPECT_EQ(farm.server->journal()->Counts(resp.sweep_id())->done, 20);
 }
 
+// The progress tally of a sweep is built from the journal the first time it is needed; when
+// that first need is a report, the report was already in the journal and must not count twice.
+// (A sweep reported before anyone watched it showed 21 LLM calls for 20.)
+TEST(FarmTest, ProgressCountsAReportMadeBeforeAnyStatusOnce) {
+  Farm farm(CoordinatorOptions{});
+  v1::SubmitSweepRequest req;
+  *req.mutable_spec() = SmallSpec(1);
+  v1::SubmitSweepResponse resp;
+  grpc::ClientContext ctx;
+  ASSERT_TRUE(farm.stub->SubmitSweep(&ctx, req, &resp).ok());
+  SeedRunner runner;
+  std::atomic<bool> cancelled{false};
+  for (int i = 0; i < 2; ++i) {
+    v1::LeaseEpisodesRequest lreq;
+    lreq.set_worker_id("w1");
+    v1::LeaseEpisodesResponse lease;
+    grpc::ClientContext lctx;
+    ASSERT_TRUE(farm.stub->LeaseEpisodes(&lctx, lreq, &lease).ok());
+    ASSERT_EQ(lease.leases_size(), 1);
+    v1::ReportEpisodeRequest rreq;
+    rreq.set_lease_id(lease.leases(0).lease_id());
+    *rreq.mutable_result() = *runner.Run(lease.leases(0).episode(), cancelled);
+    rreq.mutable_result()->set_episode_id(lease.leases(0).episode().episode_id());
+    rreq.mutable_result()->set_sweep_id(resp.sweep_id());
+    rreq.mutable_result()->set_worker_id("w1");
+    rreq.mutable_result()->set_status(v1::EPISODE_DONE);
+    v1::ReportEpisodeResponse rresp;
+    grpc::ClientContext rctx;
+    ASSERT_TRUE(farm.stub->ReportEpisode(&rctx, rreq, &rresp).ok());
+    ASSERT_TRUE(rresp.accepted());
+  }
+  v1::GetSweepRequest greq;
+  greq.set_sweep_id(resp.sweep_id());
+  v1::SweepStatus status;
+  grpc::ClientContext gctx;
+  ASSERT_TRUE(farm.stub->GetSweep(&gctx, greq, &status).ok());
+  EXPECT_EQ(status.done(), 2);
+  EXPECT_EQ(status.llm_calls(), 2);
+  EXPECT_EQ(status.tokens(), 200);
+  EXPECT_NEAR(status.cost_usd(), 0.02, 1e-12);
+}
+
 TEST(FarmTest, AWatcherSeesTheEndOfASweepAtOnceNotAtItsNextTick) {
   CoordinatorOptions options;
   options.watch_interval_s = 60;  // Progress ticks far apart; the end must not wait for one.
