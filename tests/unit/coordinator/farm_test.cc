@@ -89,6 +89,17 @@ struct Farm {
     channel = grpc::CreateChannel(server->address(), grpc::InsecureChannelCredentials());
     stub = v1::Coordinator::NewStub(channel);
   }
+  // Submits `spec`; the test fails if the coordinator refuses it.
+  v1::SubmitSweepResponse Submit(const v1::SweepSpec& spec) {
+    v1::SubmitSweepRequest req;
+    *req.mutable_spec() = spec;
+    v1::SubmitSweepResponse resp;
+    grpc::ClientContext ctx;
+    grpc::Status s = stub->SubmitSweep(&ctx, req, &resp);
+    EXPECT_TRUE(s.ok()) << s.error_message();
+    return resp;
+  }
+
   std::unique_ptr<CoordinatorServer> server;
   std::shared_ptr<grpc::Channel> channel;
   std::unique_ptr<v1::Coordinator::Stub> stub;
@@ -107,11 +118,7 @@ worker::PullLoopOptions WorkerOptions(const std::string& id) {
 
 TEST(FarmTest, TwoWorkersCompleteASweepExactlyOnce) {
   Farm farm(CoordinatorOptions{});
-  v1::SubmitSweepRequest req;
-  *req.mutable_spec() = SmallSpec(2);
-  v1::SubmitSweepResponse resp;
-  grpc::ClientContext ctx;
-  ASSERT_TRUE(farm.stub->SubmitSweep(&ctx, req, &resp).ok());
+  const v1::SubmitSweepResponse resp = farm.Submit(SmallSpec(2));
   EXPECT_EQ(resp.episodes(), 5 * 2 * 2);
 
   SeedRunner runner;
@@ -160,10 +167,7 @@ TEST(FarmTest, TwoWorkersCompleteASweepExactlyOnce) {
   EXPECT_EQ(report.content(), "# 20");
 
   // Submitting the same spec again names the same sweep and does no new work.
-  grpc::ClientContext again_ctx;
-  v1::SubmitSweepResponse again;
-  ASSERT_TRUE(farm.stub->SubmitSweep(&again_ctx, req, &again).ok());
-  EXPECT_EQ(again.sweep_id(), resp.sweep_id());
+  EXPECT_EQ(farm.Submit(SmallSpec(2)).sweep_id(), resp.sweep_id());
   EXPECT_EQ(farm.server->journal()->Counts(resp.sweep_id())->done, 20);
 }
 
@@ -172,11 +176,7 @@ TEST(FarmTest, TwoWorkersCompleteASweepExactlyOnce) {
 // (A sweep reported before anyone watched it showed 21 LLM calls for 20.)
 TEST(FarmTest, ProgressCountsAReportMadeBeforeAnyStatusOnce) {
   Farm farm(CoordinatorOptions{});
-  v1::SubmitSweepRequest req;
-  *req.mutable_spec() = SmallSpec(1);
-  v1::SubmitSweepResponse resp;
-  grpc::ClientContext ctx;
-  ASSERT_TRUE(farm.stub->SubmitSweep(&ctx, req, &resp).ok());
+  const v1::SubmitSweepResponse resp = farm.Submit(SmallSpec(1));
   SeedRunner runner;
   std::atomic<bool> cancelled{false};
   for (int i = 0; i < 2; ++i) {
@@ -213,11 +213,7 @@ TEST(FarmTest, AWatcherSeesTheEndOfASweepAtOnceNotAtItsNextTick) {
   CoordinatorOptions options;
   options.watch_interval_s = 60;  // Progress ticks far apart; the end must not wait for one.
   Farm farm(options);
-  v1::SubmitSweepRequest req;
-  *req.mutable_spec() = SmallSpec(1);
-  v1::SubmitSweepResponse resp;
-  grpc::ClientContext ctx;
-  ASSERT_TRUE(farm.stub->SubmitSweep(&ctx, req, &resp).ok());
+  const v1::SubmitSweepResponse resp = farm.Submit(SmallSpec(1));
 
   grpc::ClientContext wctx;
   v1::WatchSweepRequest wreq;
@@ -246,13 +242,10 @@ TEST(FarmTest, ALostWorkersLeaseExpiresAndAnotherWorkerRedoesIt) {
   CoordinatorOptions options;
   options.lease_ttl_s = 0.6;
   Farm farm(options);
-  v1::SubmitSweepRequest req;
-  *req.mutable_spec() = SmallSpec(1);
-  req.mutable_spec()->set_task_filter("1");
-  req.mutable_spec()->mutable_methods()->DeleteSubrange(1, 1);
-  v1::SubmitSweepResponse resp;
-  grpc::ClientContext ctx;
-  ASSERT_TRUE(farm.stub->SubmitSweep(&ctx, req, &resp).ok());
+  v1::SweepSpec spec = SmallSpec(1);
+  spec.set_task_filter("1");
+  spec.mutable_methods()->DeleteSubrange(1, 1);
+  const v1::SubmitSweepResponse resp = farm.Submit(spec);
   ASSERT_EQ(resp.episodes(), 1);
 
   // A worker that takes the lease and then stops heartbeating (as if killed).
@@ -321,12 +314,7 @@ TEST(FarmTest, RestartedCoordinatorResumesFromItsJournal) {
   options.lease_ttl_s = 1;  // The stopped worker's lease expires quickly.
   {
     Farm farm(options, journal);
-    v1::SubmitSweepRequest req;
-    *req.mutable_spec() = SmallSpec(1);
-    v1::SubmitSweepResponse resp;
-    grpc::ClientContext ctx;
-    ASSERT_TRUE(farm.stub->SubmitSweep(&ctx, req, &resp).ok());
-    sweep_id = resp.sweep_id();
+    sweep_id = farm.Submit(SmallSpec(1)).sweep_id();
     // Run a few episodes, then stop the coordinator mid-sweep.
     SeedRunner runner(absl::Milliseconds(20));
     worker::PullLoop w(farm.channel, &runner, WorkerOptions("w"));
