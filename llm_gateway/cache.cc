@@ -230,18 +230,18 @@ absl::Status ResponseCache::WriteBatch(
     const std::vector<std::pair<const std::string*, const Pending*>>& batch) {
   if (absl::Status s = Exec("BEGIN IMMEDIATE"); !s.ok()) return s;
   absl::Status status = absl::OkStatus();
+  // One statement for the whole batch, reset between entries.
+  Statement st(db_,
+               "INSERT OR IGNORE INTO responses (key, profile, sweep_id, key_material, model, "
+               "content, prompt_tokens, completion_tokens, reasoning_tokens, cost_usd, "
+               "latency_s) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+  if (!st.ok()) status = SqlError(db_, "prepare put");
   for (const auto& [key_ptr, entry] : batch) {
+    if (!status.ok()) break;
     const std::string& key = *key_ptr;
     const CacheEntryInfo& info = entry->info;
     const v1::CompleteResponse& response = entry->response;
-    Statement st(db_,
-                 "INSERT OR IGNORE INTO responses (key, profile, sweep_id, key_material, model, "
-                 "content, prompt_tokens, completion_tokens, reasoning_tokens, cost_usd, "
-                 "latency_s) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
-    if (!st.ok()) {
-      status = SqlError(db_, "prepare put");
-      break;
-    }
+    sqlite3_reset(st.get());
     auto text = [&](int i, const std::string& s) {
       sqlite3_bind_text(st.get(), i, s.data(), static_cast<int>(s.size()), SQLITE_TRANSIENT);
     };

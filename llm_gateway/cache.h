@@ -14,13 +14,13 @@
 #define UAVFARM_LLM_GATEWAY_CACHE_H_
 
 #include <cstdint>
-#include <utility>
-#include <vector>
-#include <memory>
 #include <map>
+#include <memory>
 #include <optional>
 #include <string>
 #include <thread>
+#include <utility>
+#include <vector>
 
 #include "absl/base/thread_annotations.h"
 #include "absl/container/flat_hash_set.h"

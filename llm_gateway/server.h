@@ -16,7 +16,6 @@
 #include "llm_gateway/http_front.h"
 
 namespace grpc {
-class Channel;
 class Server;
 class Service;
 }  // namespace grpc
