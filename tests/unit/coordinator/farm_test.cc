@@ -100,6 +100,18 @@ struct Farm {
     return resp;
   }
 
+  // Leases one episode for `worker_id`, as a worker's pull loop would; the test fails if the
+  // call does.
+  v1::LeaseEpisodesResponse Lease(const std::string& worker_id) {
+    v1::LeaseEpisodesRequest req;
+    req.set_worker_id(worker_id);
+    v1::LeaseEpisodesResponse resp;
+    grpc::ClientContext ctx;
+    grpc::Status s = stub->LeaseEpisodes(&ctx, req, &resp);
+    EXPECT_TRUE(s.ok()) << s.error_message();
+    return resp;
+  }
+
   std::unique_ptr<CoordinatorServer> server;
   std::shared_ptr<grpc::Channel> channel;
   std::unique_ptr<v1::Coordinator::Stub> stub;
@@ -180,11 +192,7 @@ TEST(FarmTest, ProgressCountsAReportMadeBeforeAnyStatusOnce) {
   SeedRunner runner;
   std::atomic<bool> cancelled{false};
   for (int i = 0; i < 2; ++i) {
-    v1::LeaseEpisodesRequest lreq;
-    lreq.set_worker_id("w1");
-    v1::LeaseEpisodesResponse lease;
-    grpc::ClientContext lctx;
-    ASSERT_TRUE(farm.stub->LeaseEpisodes(&lctx, lreq, &lease).ok());
+    const v1::LeaseEpisodesResponse lease = farm.Lease("w1");
     ASSERT_EQ(lease.leases_size(), 1);
     v1::ReportEpisodeRequest rreq;
     rreq.set_lease_id(lease.leases(0).lease_id());
@@ -249,14 +257,7 @@ TEST(FarmTest, ALostWorkersLeaseExpiresAndAnotherWorkerRedoesIt) {
   ASSERT_EQ(resp.episodes(), 1);
 
   // A worker that takes the lease and then stops heartbeating (as if killed).
-  {
-    v1::LeaseEpisodesRequest lreq;
-    lreq.set_worker_id("doomed");
-    v1::LeaseEpisodesResponse lresp;
-    grpc::ClientContext lctx;
-    ASSERT_TRUE(farm.stub->LeaseEpisodes(&lctx, lreq, &lresp).ok());
-    ASSERT_EQ(lresp.leases_size(), 1);
-  }
+  ASSERT_EQ(farm.Lease("doomed").leases_size(), 1);
   SeedRunner runner;
   worker::PullLoop survivor(farm.channel, &runner, WorkerOptions("survivor"));
   std::thread t([&] { survivor.Run(); });
