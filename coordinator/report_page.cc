@@ -116,7 +116,22 @@ std::string RenderReportPage(const Report& report, const ReportPageInfo& info,
 
 absl::Status WriteReportArtifacts(const Report& report, const ReportPageInfo& info,
                                   const std::string& run_dir, const ArtifactOptions& options) {
-  const std::string dir = (fs::path(run_dir) / "report").string();
+  // The report directory is built whole beside the live one and swapped in, so no file of an
+  // earlier report (a table or figure this one lacks, a PNG this render failed, another
+  // spec's report) survives into it. Either directory may be left by a crash: neither is
+  // ever read, and both are cleared here.
+  const fs::path run(run_dir);
+  const fs::path staging = run / ".report-new";
+  const fs::path retired = run / ".report-old";
+  auto io_error = [](const fs::path& p, const std::error_code& ec) {
+    return absl::PermissionDeniedError(absl::StrCat(p.string(), ": ", ec.message()));
+  };
+  std::error_code ec;
+  for (const fs::path& p : {staging, retired}) {
+    fs::remove_all(p, ec);
+    if (ec) return io_error(p, ec);
+  }
+  const std::string dir = (staging / "report").string();
   if (absl::Status s = WriteReportFiles(report, dir); !s.ok()) return s;
   std::string spec_text;
   google::protobuf::TextFormat::Printer printer;
@@ -128,16 +143,28 @@ absl::Status WriteReportArtifacts(const Report& report, const ReportPageInfo& in
   for (const Figure& f : report.figures) {
     const std::string svg = absl::StrCat(dir, "/", f.label, ".svg");
     if (absl::Status s = WriteFileAtomically(svg, f.svg); !s.ok()) return s;
-    // A PNG is a convenience: when rendering fails the page links the SVG alone, and a PNG
-    // left from an earlier report must not pass for this one.
-    const std::string png = absl::StrCat(dir, "/", f.label, ".png");
-    std::error_code ec;
-    fs::remove(png, ec);
-    pngs.emplace_back(f.svg, png);
+    // A PNG is a convenience: when rendering fails the page links the SVG alone.
+    pngs.emplace_back(f.svg, absl::StrCat(dir, "/", f.label, ".png"));
   }
   if (options.png) (void)RenderSvgsToPng(pngs);
-  return WriteFileAtomically((fs::path(run_dir) / "report.md").string(),
-                             RenderReportPage(report, info, run_dir));
+  ReportPageInfo page_info = info;
+  if (page_info.run_dir_display.empty()) page_info.run_dir_display = run_dir;
+  const std::string page = RenderReportPage(report, page_info, staging.string());
+
+  // The page goes first and comes back last: a crash in between leaves no page (the
+  // coordinator writes the report again on restart), never a page linking another report.
+  const fs::path live = run / "report";
+  fs::remove(run / "report.md", ec);
+  if (ec) return io_error(run / "report.md", ec);
+  if (fs::exists(live, ec)) {
+    fs::rename(live, retired, ec);
+    if (ec) return io_error(live, ec);
+  }
+  fs::rename(staging / "report", live, ec);
+  if (ec) return io_error(live, ec);
+  if (absl::Status s = WriteFileAtomically((run / "report.md").string(), page); !s.ok()) return s;
+  for (const fs::path& p : {staging, retired}) fs::remove_all(p, ec);
+  return absl::OkStatus();
 }
 
 }  // namespace uavfarm::coordinator

@@ -43,7 +43,10 @@ struct ArtifactOptions {
 std::string RenderReportPage(const Report& report, const ReportPageInfo& info,
                              const std::string& run_dir);
 
-// Writes the tables, figures, spec copy and the page (last) into `run_dir`.
+// Writes the tables, figures, spec copy and the page (last) into `run_dir`. report/ is
+// written afresh: it holds this report's files and nothing of an earlier one. It is built
+// beside the live directory and renamed into place; report.md is removed before the swap and
+// written after it, so a crash never leaves a page linking files of another report.
 absl::Status WriteReportArtifacts(const Report& report, const ReportPageInfo& info,
                                   const std::string& run_dir,
                                   const ArtifactOptions& options = {});
