@@ -8,6 +8,7 @@ add_library(uavfarm_coordinator
   planner.cc
   report.cc
   report_page.cc
+  run_dir.cc
   server.cc
   service.cc
   spec.cc

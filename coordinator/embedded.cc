@@ -11,6 +11,7 @@
 #include "coordinator/cli/progress.h"
 #include "coordinator/finisher.h"
 #include "coordinator/planner.h"
+#include "coordinator/run_dir.h"
 #include "coordinator/server.h"
 #include "grpcpp/create_channel.h"
 #include "llm_gateway/log.h"
@@ -83,9 +84,8 @@ absl::StatusOr<EmbeddedResult> RunEmbedded(const v1::SweepSpec& input,
   const v1::SweepSpec spec = PrepareSpec(input, options);
   EmbeddedResult result;
   result.run_dir = absl::StrCat(options.run_root, "/", spec.name());
-  std::error_code ec;
-  std::filesystem::create_directories(result.run_dir, ec);
-  if (ec) return absl::PermissionDeniedError(absl::StrCat(result.run_dir, ": ", ec.message()));
+  // Before anything else touches the directory: it must hold no other spec's run.
+  if (absl::Status s = ClaimRunDir(result.run_dir, spec, options.replace); !s.ok()) return s;
 
   // The gateway logs a line per call; in one process that would bury the progress bar, so the
   // lines go to the run's gateway.log instead.

@@ -6,7 +6,8 @@
 // components run as separate processes with no code change.
 //
 // Running a spec whose sweep is already in the journal resumes it; a finished sweep is
-// re-reported from its journal without recomputation.
+// re-reported from its journal without recomputation. A run directory belongs to one spec:
+// another spec of the same name is refused before anything changes (coordinator/run_dir.h).
 #ifndef UAVFARM_COORDINATOR_EMBEDDED_H_
 #define UAVFARM_COORDINATOR_EMBEDDED_H_
 
@@ -21,6 +22,9 @@ namespace uavfarm::coordinator {
 
 struct EmbeddedOptions {
   std::string run_root = "runs";  // The run lives in run_root/<spec name>/.
+  // A run directory holding another spec's run is refused (coordinator/run_dir.h); with
+  // `replace` its contents are deleted and the run starts afresh.
+  bool replace = false;
   int workers = 0;                // 0 = one per core.
   // Gateway profiles. Empty = the synthetic provider under the profile name "synthetic",
   // which every role of the spec then uses.

@@ -13,6 +13,9 @@ ABSL_FLAG(int, workers, 0, "run: worker threads (0 = one per core)");
 ABSL_FLAG(std::string, gateway_config, "",
           "run: gateway config (textproto GatewayConfig); empty = the synthetic LLM");
 ABSL_FLAG(std::string, run_root, "runs", "run: runs live in RUN_ROOT/<spec name>/");
+ABSL_FLAG(bool, replace, false,
+          "run: delete the run in RUN_ROOT/<spec name>/ (journal, reply cache, report) and start "
+          "afresh; without it a run of another spec there is refused");
 ABSL_DECLARE_FLAG(std::string, clgsce);
 
 namespace uavfarm::cli {
@@ -31,6 +34,7 @@ int RunRun(const Args& args) {
   coordinator::EmbeddedOptions options;
   options.workers = absl::GetFlag(FLAGS_workers);
   options.run_root = absl::GetFlag(FLAGS_run_root);
+  options.replace = absl::GetFlag(FLAGS_replace);
   if (!absl::GetFlag(FLAGS_gateway_config).empty()) {
     absl::StatusOr<v1::GatewayConfig> config =
         gateway::LoadGatewayConfig(absl::GetFlag(FLAGS_gateway_config));
