@@ -18,3 +18,18 @@ if(TARGET uavfarm-worker AND TARGET uavfarm-gateway)
             ${CMAKE_RUNTIME_OUTPUT_DIRECTORY} ${UAVFARM_CLGSCE_DIR})
   set_tests_properties(local_farm_test PROPERTIES TIMEOUT 300)
 endif()
+
+# fake-openai: an OpenAI-compatible server on 127.0.0.1 for integration tests and benchmarks.
+add_executable(fake-openai fake_openai_main.cc)
+uavfarm_target(fake-openai)
+target_link_libraries(fake-openai PRIVATE PkgConfig::HTTPLIB nlohmann_json::nlohmann_json
+  absl::flags absl::flags_parse absl::flags_usage absl::strings absl::str_format
+  absl::synchronization absl::time Threads::Threads)
+
+# The README's "Against a real model" steps, run literally against fake-openai.
+if(TARGET uavfarm)
+  uavfarm_test(readme_real_model_test
+    SOURCES readme_real_model_test.cc
+    LIBS PkgConfig::HTTPLIB nlohmann_json::nlohmann_json absl::strings)
+  add_dependencies(readme_real_model_test uavfarm fake-openai)
+endif()

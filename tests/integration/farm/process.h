@@ -22,7 +22,9 @@ namespace uavfarm::testing {
 // A child process; killed with SIGKILL on destruction if still running.
 class Process {
  public:
-  Process(const std::vector<std::string>& argv, const std::string& log_path) {
+  // `cwd` empty = this process's working directory; a relative argv[0] is resolved from `cwd`.
+  Process(const std::vector<std::string>& argv, const std::string& log_path,
+          const std::string& cwd = "") {
     std::vector<char*> args;
     for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
     args.push_back(nullptr);
@@ -32,6 +34,7 @@ class Process {
                                      0644);
     posix_spawn_file_actions_adddup2(&actions, 1, 2);
     posix_spawn_file_actions_addopen(&actions, 0, "/dev/null", O_RDONLY, 0);
+    if (!cwd.empty()) posix_spawn_file_actions_addchdir_np(&actions, cwd.c_str());
     if (posix_spawn(&pid_, args[0], &actions, nullptr, args.data(), environ) != 0) pid_ = -1;
     posix_spawn_file_actions_destroy(&actions);
   }
