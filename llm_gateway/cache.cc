@@ -10,7 +10,8 @@
 namespace uavfarm::gateway {
 namespace {
 
-constexpr int kSchemaVersion = 1;
+// Version 2 added finish_reason (last column, so SELECT * lines up with a migrated table).
+constexpr int kSchemaVersion = 2;
 
 constexpr char kSchema[] = R"sql(
 CREATE TABLE IF NOT EXISTS responses (
@@ -24,7 +25,8 @@ CREATE TABLE IF NOT EXISTS responses (
   completion_tokens INTEGER NOT NULL,
   reasoning_tokens INTEGER NOT NULL,
   cost_usd REAL NOT NULL,
-  latency_s REAL NOT NULL
+  latency_s REAL NOT NULL,
+  finish_reason TEXT NOT NULL DEFAULT ''
 );
 CREATE INDEX IF NOT EXISTS responses_sweep ON responses(sweep_id);
 )sql";
@@ -74,6 +76,24 @@ absl::Status ExecOn(sqlite3* db, const std::string& sql) {
   return absl::OkStatus();
 }
 
+// Whether `schema`.responses has `column` (false when the table is missing).
+absl::StatusOr<bool> HasColumn(sqlite3* db, const std::string& schema, const char* column) {
+  Statement st(db, absl::StrCat("PRAGMA ", schema, ".table_info(responses)").c_str());
+  if (!st.ok()) return SqlError(db, "table info");
+  int rc;
+  while ((rc = sqlite3_step(st.get())) == SQLITE_ROW) {
+    const unsigned char* name = sqlite3_column_text(st.get(), 1);
+    if (name != nullptr && std::string(reinterpret_cast<const char*>(name)) == column) return true;
+  }
+  if (rc != SQLITE_DONE) return SqlError(db, "table info");
+  return false;
+}
+
+// The columns of a version 1 entry; a version 2 entry adds finish_reason.
+constexpr char kVersion1Columns[] =
+    "key, profile, sweep_id, key_material, model, content, prompt_tokens, completion_tokens, "
+    "reasoning_tokens, cost_usd, latency_s";
+
 }  // namespace
 
 absl::StatusOr<std::unique_ptr<ResponseCache>> ResponseCache::Open(const std::string& path) {
@@ -91,6 +111,16 @@ absl::StatusOr<std::unique_ptr<ResponseCache>> ResponseCache::Open(const std::st
     }
   }
   if (absl::Status s = cache->Exec(kSchema); !s.ok()) return s;
+  // A cache written before finish_reason existed keeps its entries; they read as "".
+  absl::StatusOr<bool> has_finish = HasColumn(cache->db_, "main", "finish_reason");
+  if (!has_finish.ok()) return has_finish.status();
+  if (!*has_finish) {
+    if (absl::Status s = cache->Exec(
+            "ALTER TABLE responses ADD COLUMN finish_reason TEXT NOT NULL DEFAULT ''");
+        !s.ok()) {
+      return s;
+    }
+  }
   if (absl::Status s = cache->Exec(absl::StrCat("PRAGMA user_version=", kSchemaVersion));
       !s.ok()) {
     return s;
@@ -174,7 +204,7 @@ absl::Status ResponseCache::Exec(const std::string& sql) { return ExecOn(db_, sq
 absl::StatusOr<std::optional<v1::CompleteResponse>> ResponseCache::Lookup(const std::string& key) {
   Statement st(db_,
                "SELECT model, content, prompt_tokens, completion_tokens, reasoning_tokens, "
-               "cost_usd, latency_s FROM responses WHERE key = ?");
+               "cost_usd, latency_s, finish_reason FROM responses WHERE key = ?");
   if (!st.ok()) return SqlError(db_, "prepare get");
   sqlite3_bind_text(st.get(), 1, key.data(), static_cast<int>(key.size()), SQLITE_TRANSIENT);
   const int rc = sqlite3_step(st.get());
@@ -190,6 +220,8 @@ absl::StatusOr<std::optional<v1::CompleteResponse>> ResponseCache::Lookup(const 
   r.mutable_usage()->set_reasoning_tokens(sqlite3_column_int64(st.get(), 4));
   r.set_cost_usd(sqlite3_column_double(st.get(), 5));
   r.set_latency_s(sqlite3_column_double(st.get(), 6));
+  const unsigned char* finish = sqlite3_column_text(st.get(), 7);
+  if (finish != nullptr) r.set_finish_reason(reinterpret_cast<const char*>(finish));
   r.set_cache_key(key);
   return std::optional<v1::CompleteResponse>(std::move(r));
 }
@@ -210,6 +242,7 @@ absl::StatusOr<std::optional<v1::CompleteResponse>> ResponseCache::Get(const std
       r.mutable_usage()->set_reasoning_tokens(p.usage().reasoning_tokens());
       r.set_cost_usd(p.cost_usd());
       r.set_latency_s(p.latency_s());
+      r.set_finish_reason(p.finish_reason());
       r.set_cache_key(key);
       return std::optional<v1::CompleteResponse>(std::move(r));
     }
@@ -234,7 +267,7 @@ absl::Status ResponseCache::WriteBatch(
   Statement st(db_,
                "INSERT OR IGNORE INTO responses (key, profile, sweep_id, key_material, model, "
                "content, prompt_tokens, completion_tokens, reasoning_tokens, cost_usd, "
-               "latency_s) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+               "latency_s, finish_reason) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
   if (!st.ok()) status = SqlError(db_, "prepare put");
   for (const auto& [key_ptr, entry] : batch) {
     if (!status.ok()) break;
@@ -257,6 +290,7 @@ absl::Status ResponseCache::WriteBatch(
     sqlite3_bind_int64(st.get(), 9, response.usage().reasoning_tokens());
     sqlite3_bind_double(st.get(), 10, response.cost_usd());
     sqlite3_bind_double(st.get(), 11, response.latency_s());
+    text(12, response.finish_reason());
     if (sqlite3_step(st.get()) != SQLITE_DONE) {
       status = SqlError(db_, "put");
       break;
@@ -323,12 +357,15 @@ absl::StatusOr<CacheImportResult> ResponseCache::Import(const std::string& path)
     ExecOn(db_, "DETACH DATABASE import_source").IgnoreError();
   };
   int64_t total = 0;
+  int source_version = 0;
   {
     Statement version(db_, "PRAGMA import_source.user_version");
-    if (!version.ok() || sqlite3_step(version.get()) != SQLITE_ROW ||
-        sqlite3_column_int(version.get(), 0) != kSchemaVersion) {
+    if (version.ok() && sqlite3_step(version.get()) == SQLITE_ROW) {
+      source_version = sqlite3_column_int(version.get(), 0);
+    }
+    if (source_version < 1 || source_version > kSchemaVersion) {
       return absl::InvalidArgumentError(absl::StrCat(
-          "cache import: '", path, "' is not a uavfarm cache file of schema version ",
+          "cache import: '", path, "' is not a uavfarm cache file of schema version 1 to ",
           kSchemaVersion));
     }
     Statement count(db_, "SELECT COUNT(*) FROM import_source.responses");
@@ -338,9 +375,13 @@ absl::StatusOr<CacheImportResult> ResponseCache::Import(const std::string& path)
     }
     total = sqlite3_column_int64(count.get(), 0);
   }
-  if (absl::Status s = ExecOn(db_,
-                              "INSERT OR IGNORE INTO main.responses SELECT * FROM "
-                              "import_source.responses");
+  // Named columns: a version 1 file has no finish_reason, and its entries get the default "".
+  const std::string columns = source_version == 1
+                                  ? std::string(kVersion1Columns)
+                                  : absl::StrCat(kVersion1Columns, ", finish_reason");
+  if (absl::Status s = ExecOn(db_, absl::StrCat("INSERT OR IGNORE INTO main.responses (", columns,
+                                                ") SELECT ", columns,
+                                                " FROM import_source.responses"));
       !s.ok()) {
     return s;
   }

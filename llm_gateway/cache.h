@@ -2,8 +2,9 @@
 //
 // Contract: the first response recorded under a key is kept (later Puts of the same key are
 // ignored), so a replay always serves what the original run saw. Entries keep the original
-// content byte for byte and the original usage, cost, latency and model. Thread-safe. A cache
-// can be exported to a standalone file and imported into another cache (existing keys win).
+// content byte for byte and the original usage, cost, latency, model and finish reason (""
+// for an entry recorded before the cache kept it). Thread-safe. A cache can be exported to a
+// standalone file and imported into another cache (existing keys win).
 //
 // Put returns at once: the entry is served by Get from memory and written to SQLite by a
 // background writer, all entries waiting at that moment in one transaction, so concurrent
@@ -53,7 +54,8 @@ class ResponseCache {
   ResponseCache(const ResponseCache&) = delete;
   ResponseCache& operator=(const ResponseCache&) = delete;
 
-  // The stored response (content, usage, cost_usd, latency_s, model), or nullopt on a miss.
+  // The stored response (content, usage, cost_usd, latency_s, model, finish_reason), or
+  // nullopt on a miss.
   absl::StatusOr<std::optional<v1::CompleteResponse>> Get(const std::string& key);
 
   // Records `response` under `key` unless the key is already present.

@@ -288,6 +288,7 @@ absl::StatusOr<v1::CompleteResponse> Gateway::CallProvider(Profile& profile,
       response.set_attempts(attempt);
       response.set_cache_hit(false);
       response.set_model(outcome.reply.model.empty() ? config.model() : outcome.reply.model);
+      response.set_finish_reason(std::move(outcome.reply.finish_reason));
       response.set_cache_key(key);
       accounting_.Succeeded(config.name(), sweep, response.usage(), spent);
       return response;

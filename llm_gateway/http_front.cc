@@ -313,6 +313,10 @@ void HttpFront::Route() {
     json extras = {{"cache_hit", reply->cache_hit()}, {"cache_key", reply->cache_key()},
                    {"attempts", reply->attempts()},   {"cost_usd", reply->cost_usd()},
                    {"latency_s", reply->latency_s()}};
+    // The provider's word ("length" = cut off at the token limit); a provider that gave none
+    // (or a cache entry recorded before it was kept) is reported as the usual "stop".
+    const std::string finish_reason =
+        reply->finish_reason().empty() ? "stop" : reply->finish_reason();
     if (!stream) {
       json body = {
           {"id", id},
@@ -323,7 +327,7 @@ void HttpFront::Route() {
            json::array({{{"index", 0},
                          {"message", {{"role", "assistant"}, {"content", reply->content()}}},
                          {"logprobs", nullptr},
-                         {"finish_reason", "stop"}}})},
+                         {"finish_reason", finish_reason}}})},
           {"usage", UsageJson(reply->usage())},
           {"uavfarm", std::move(extras)},
       };
@@ -348,7 +352,7 @@ void HttpFront::Route() {
                             {"finish_reason", nullptr}}}),
               nullptr);
     events += chunk(json::array({{{"index", 0}, {"delta", json::object()},
-                                  {"finish_reason", "stop"}}}),
+                                  {"finish_reason", finish_reason}}}),
                     nullptr);
     events += chunk(json::array(), UsageJson(reply->usage()));
     events += "data: [DONE]\n\n";

@@ -116,6 +116,10 @@ absl::StatusOr<ProviderReply> ParseOpenAiResponse(absl::string_view body) {
   } else if (!message.contains("content") || !message["content"].is_null()) {
     return absl::DataLossError("choices[0].message.content is missing or not a string");
   }
+  // Null while streaming and absent from some servers; a reply without one is not rejected.
+  if (choice.contains("finish_reason") && choice["finish_reason"].is_string()) {
+    reply.finish_reason = choice["finish_reason"].get<std::string>();
+  }
   if (parsed.contains("model") && parsed["model"].is_string()) {
     reply.model = parsed["model"].get<std::string>();
   }

@@ -34,6 +34,9 @@ struct ProviderReply {
   int64_t prompt_tokens = 0;
   int64_t completion_tokens = 0;
   int64_t reasoning_tokens = 0;  // Part of completion_tokens.
+  // Why the model stopped, as reported ("stop", "length", "content_filter", ...); "" = not
+  // reported. "length" marks a reply cut off at the token limit.
+  std::string finish_reason;
   // Latency the provider reports in place of the measured one (the synthetic provider samples
   // it without waiting); 0 = use the measured latency.
   double latency_s = 0;

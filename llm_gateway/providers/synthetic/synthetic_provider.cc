@@ -188,10 +188,12 @@ absl::StatusOr<SyntheticAnswer> SyntheticProvider::Answer(const v1::CompleteRequ
 
   const v1::SyntheticUsageParams& usage = config_.usage();
   int64_t visible = TextTokens(answer.content, usage.chars_per_token());
+  answer.finish_reason = "stop";
   if (params.has_max_tokens() && params.max_tokens() > 0 && visible > params.max_tokens()) {
-    // A real model stops at the cap mid-text.
+    // A real model stops at the cap mid-text, and says so.
     answer.content.resize(static_cast<size_t>(params.max_tokens() * usage.chars_per_token()));
     visible = params.max_tokens();
+    answer.finish_reason = "length";
   }
   for (const v1::ChatMessage& m : request.messages()) {
     answer.prompt_tokens += TextTokens(m.content(), usage.chars_per_token()) +
@@ -242,6 +244,7 @@ gateway::AttemptOutcome SyntheticProvider::Attempt(const gateway::ProviderCall& 
   outcome.reply.completion_tokens = answer->completion_tokens;
   outcome.reply.reasoning_tokens = answer->reasoning_tokens;
   outcome.reply.latency_s = answer->latency_s;
+  outcome.reply.finish_reason = std::move(answer->finish_reason);
   return outcome;
 }
 

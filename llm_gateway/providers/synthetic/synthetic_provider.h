@@ -38,6 +38,7 @@ struct SyntheticAnswer {
   int64_t completion_tokens = 0;  // Reasoning tokens included.
   int64_t reasoning_tokens = 0;
   double latency_s = 0;           // Sampled latency.
+  std::string finish_reason;      // "length" when max_tokens cut the reply, else "stop".
 };
 
 class SyntheticProvider : public gateway::Provider {
@@ -50,6 +51,7 @@ class SyntheticProvider : public gateway::Provider {
       v1::SyntheticConfig config, const std::string& model, gateway::Clock* clock = nullptr);
 
   gateway::AttemptOutcome Attempt(const gateway::ProviderCall& call) override;
+  bool ComputesLocally() const override { return true; }
 
   // The answer to `request`; errors are FAILED_PRECONDITION (unknown task) or
   // INVALID_ARGUMENT (missing role, bad conversation).

@@ -1,5 +1,6 @@
 #include "llm_gateway/cache.h"
 
+#include <sqlite3.h>
 #include <unistd.h>
 
 #include <cstdio>
@@ -205,6 +206,84 @@ TEST(ResponseCache, ExportAndImportRoundTrip) {
   auto partial = *ResponseCache::Open("");
   EXPECT_EQ(partial->Import(one)->imported, 1);
   EXPECT_FALSE(partial->Get("a")->has_value());
+}
+
+TEST(ResponseCache, KeepsTheFinishReasonPendingStoredAndAcrossAReopen) {
+  const std::string path = TempPath("finish.sqlite");
+  std::remove(path.c_str());
+  {
+    auto cache = *ResponseCache::Open(path);
+    v1::CompleteResponse cut = Response("def main():\n    aw.fly_to([0, 0, -");
+    cut.set_finish_reason("length");
+    ASSERT_TRUE(cache->Put("cut", {"gen", "s", "{}"}, cut).ok());
+    ASSERT_TRUE(cache->Put("whole", {"gen", "s", "{}"}, Response("done")).ok());
+    EXPECT_EQ((*cache->Get("cut"))->finish_reason(), "length");  // Still pending.
+    cache->Flush();
+    EXPECT_EQ((*cache->Get("cut"))->finish_reason(), "length");  // From SQLite.
+    EXPECT_EQ((*cache->Get("whole"))->finish_reason(), "");
+  }
+  auto cache = *ResponseCache::Open(path);
+  EXPECT_EQ((*cache->Get("cut"))->finish_reason(), "length");
+}
+
+// A cache file as the gateway wrote it before it kept finish reasons (schema version 1).
+void WriteVersion1Cache(const std::string& path) {
+  std::remove(path.c_str());
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open(path.c_str(), &db), SQLITE_OK);
+  const char* sql = R"sql(
+    CREATE TABLE responses (key TEXT PRIMARY KEY, profile TEXT NOT NULL, sweep_id TEXT NOT NULL,
+      key_material TEXT NOT NULL, model TEXT NOT NULL, content BLOB NOT NULL,
+      prompt_tokens INTEGER NOT NULL, completion_tokens INTEGER NOT NULL,
+      reasoning_tokens INTEGER NOT NULL, cost_usd REAL NOT NULL, latency_s REAL NOT NULL);
+    CREATE INDEX responses_sweep ON responses(sweep_id);
+    INSERT INTO responses VALUES ('old', 'gen', 'sweep-0', '{}', 'm0', 'recorded in v1', 5, 6, 0,
+                                  0.5, 2.0);
+    PRAGMA user_version=1;
+  )sql";
+  char* error = nullptr;
+  EXPECT_EQ(sqlite3_exec(db, sql, nullptr, nullptr, &error), SQLITE_OK) << (error ? error : "");
+  sqlite3_free(error);
+  sqlite3_close(db);
+}
+
+TEST(ResponseCache, AVersion1CacheIsUpgradedInPlaceAndItsEntriesHaveNoFinishReason) {
+  const std::string path = TempPath("v1.sqlite");
+  WriteVersion1Cache(path);
+  {
+    auto cache = *ResponseCache::Open(path);
+    absl::StatusOr<std::optional<v1::CompleteResponse>> old = cache->Get("old");
+    ASSERT_TRUE(old.ok() && old->has_value()) << old.status();
+    EXPECT_EQ((*old)->content(), "recorded in v1");
+    EXPECT_EQ((*old)->usage().completion_tokens(), 6);
+    EXPECT_EQ((*old)->finish_reason(), "");
+    v1::CompleteResponse cut = Response("cut");
+    cut.set_finish_reason("length");
+    ASSERT_TRUE(cache->Put("new", {"gen", "sweep-1", "{}"}, cut).ok());
+  }
+  auto cache = *ResponseCache::Open(path);
+  EXPECT_EQ((*cache->Get("old"))->content(), "recorded in v1");
+  EXPECT_EQ((*cache->Get("new"))->finish_reason(), "length");
+  // An export of the upgraded file lines its columns up with a fresh cache's.
+  const std::string exported = TempPath("v1_upgraded_export.sqlite");
+  std::remove(exported.c_str());
+  EXPECT_EQ(*cache->Export(exported), 2);
+  auto fresh = *ResponseCache::Open("");
+  EXPECT_EQ(fresh->Import(exported)->imported, 2);
+  EXPECT_EQ((*fresh->Get("new"))->finish_reason(), "length");
+  EXPECT_EQ((*fresh->Get("old"))->finish_reason(), "");
+}
+
+TEST(ResponseCache, ImportsAVersion1File) {
+  const std::string path = TempPath("v1_import.sqlite");
+  WriteVersion1Cache(path);
+  auto cache = *ResponseCache::Open("");
+  absl::StatusOr<CacheImportResult> r = cache->Import(path);
+  ASSERT_TRUE(r.ok()) << r.status();
+  EXPECT_EQ(r->imported, 1);
+  EXPECT_EQ((*cache->Get("old"))->content(), "recorded in v1");
+  EXPECT_DOUBLE_EQ((*cache->Get("old"))->latency_s(), 2.0);
+  EXPECT_EQ((*cache->Get("old"))->finish_reason(), "");
 }
 
 TEST(ResponseCache, ImportRejectsFilesThatAreNotCaches) {

@@ -98,7 +98,9 @@ FakeOpenAiServer::FakeOpenAiServer() : server_(std::make_unique<httplib::Server>
                             {{"role", "assistant"},
                              {"content", step.content.empty() ? absl::StrCat("reply ", n)
                                                               : step.content}}},
-                           {"finish_reason", "stop"}}})},
+                           {"finish_reason", step.finish_reason.empty()
+                                                 ? json(nullptr)
+                                                 : json(step.finish_reason)}}})},
             {"usage",
              {{"prompt_tokens", prompt},
               {"completion_tokens", completion},

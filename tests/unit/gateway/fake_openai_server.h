@@ -36,6 +36,7 @@ struct FakeStep {
   int64_t prompt_tokens = -1;                // For kSuccess; -1 = derived.
   int64_t completion_tokens = -1;
   int64_t reasoning_tokens = 0;
+  std::string finish_reason = "stop";        // For kSuccess; "" sends null.
   bool echo_authorization = false;           // Put the Authorization header in the body.
 
   static FakeStep Success(std::string content = "") {

@@ -381,6 +381,39 @@ TEST_F(GatewayHttpTest, CacheHitIsByteExactWithOriginalAccounting) {
   EXPECT_EQ(fake_.request_count(), 2);
 }
 
+TEST_F(GatewayHttpTest, FinishReasonComesFromTheProviderAndSurvivesTheCache) {
+  // A reasoning model that spent most of its budget thinking stops mid-code.
+  FakeStep cut = FakeStep::Success("```python\naw.fly_to([0, 0, -");
+  cut.completion_tokens = 500;
+  cut.reasoning_tokens = 480;
+  cut.finish_reason = "length";
+  FakeStep silent = FakeStep::Success("YES");
+  silent.finish_reason = "";  // Sent as null, as some servers do.
+  fake_.Script({cut, silent});
+  const std::string path = TempPath("finish.sqlite");
+  std::remove(path.c_str());
+  auto gateway = MakeGateway({FakeProfile(fake_)}, path);
+  absl::StatusOr<v1::CompleteResponse> first = gateway->Complete(Req("long task"));
+  ASSERT_TRUE(first.ok()) << first.status();
+  EXPECT_EQ(first->finish_reason(), "length");
+  EXPECT_EQ(first->usage().reasoning_tokens(), 480);
+  absl::StatusOr<v1::CompleteResponse> hit = gateway->Complete(Req("long task"));
+  ASSERT_TRUE(hit.ok()) << hit.status();
+  EXPECT_TRUE(hit->cache_hit());
+  EXPECT_EQ(hit->finish_reason(), "length");
+  EXPECT_EQ(hit->usage().reasoning_tokens(), 480);
+  EXPECT_EQ(gateway->Complete(Req("judge"))->finish_reason(), "");
+  EXPECT_EQ(gateway->Complete(Req("again", "r1/i0"))->finish_reason(), "stop");  // Default step.
+  // And after a restart, from the cache file.
+  gateway.reset();
+  auto restarted = MakeGateway({FakeProfile(fake_)}, path);
+  absl::StatusOr<v1::CompleteResponse> stored = restarted->Complete(Req("long task"));
+  ASSERT_TRUE(stored.ok()) << stored.status();
+  EXPECT_TRUE(stored->cache_hit());
+  EXPECT_EQ(stored->finish_reason(), "length");
+  EXPECT_EQ(fake_.request_count(), 3);
+}
+
 TEST_F(GatewayHttpTest, CacheOffAlwaysCallsTheProvider) {
   auto gateway = MakeGateway({FakeProfile(fake_)}, "", v1::CACHE_OFF);
   EXPECT_EQ(gateway->Complete(Req("same"))->content(), "reply 1");
@@ -407,6 +440,7 @@ TEST_F(GatewayHttpTest, ReplayServesAnExportedCacheAndNamesTheKeyOnAMiss) {
   ASSERT_TRUE(hit.ok()) << hit.status();
   EXPECT_TRUE(hit->cache_hit());
   EXPECT_EQ(hit->content(), "reply 1");
+  EXPECT_EQ(hit->finish_reason(), "stop");  // What the recording saw.
 
   v1::CompleteRequest miss = Req("never asked", "r0/i0", "sweep-1", "gen-replay");
   absl::StatusOr<v1::CompleteResponse> r = player->Complete(miss);
@@ -585,6 +619,31 @@ TEST_F(GatewayHttpTest, HttpFrontAnswersPlainOpenAiJsonFromLibcurl) {
   for (const auto& body : {unknown.body, metrics.body, models.body}) {
     EXPECT_THAT(body, Not(HasSubstr(kSecret)));
   }
+}
+
+TEST_F(GatewayHttpTest, HttpFrontReturnsTheProvidersFinishReason) {
+  FakeStep cut = FakeStep::Success("aw.fly_to([0, 0, -");
+  cut.finish_reason = "length";
+  fake_.Script({cut});
+  auto server = StartServer(fake_, "");
+  ASSERT_NE(server, nullptr);
+  const std::string url = absl::StrCat("http://127.0.0.1:", server->http_port(),
+                                       "/v1/chat/completions");
+  HttpResult r = Curl(url, kChatBody, {"X-Uavfarm-Sample-Key: cut"});
+  ASSERT_EQ(r.status, 200) << r.body;
+  EXPECT_EQ(nlohmann::json::parse(r.body)["choices"][0]["finish_reason"], "length");
+  // The streamed form of the same (now cached) completion ends with the same reason.
+  const std::string streamed = R"({"model": "gen", "stream": true,
+    "messages": [{"role": "system", "content": "You write drone code."},
+                 {"role": "user", "content": "take off"}],
+    "temperature": 0.5, "max_tokens": 64})";
+  HttpResult s = Curl(url, streamed, {"X-Uavfarm-Sample-Key: cut"});
+  ASSERT_EQ(s.status, 200) << s.body;
+  EXPECT_THAT(s.body, HasSubstr(R"("finish_reason":"length")"));
+  EXPECT_EQ(fake_.request_count(), 1);
+  // A complete reply still says "stop".
+  r = Curl(url, kChatBody, {"X-Uavfarm-Sample-Key: whole"});
+  EXPECT_EQ(nlohmann::json::parse(r.body)["choices"][0]["finish_reason"], "stop");
 }
 
 TEST_F(GatewayHttpTest, BearerTokenGuardsBothFronts) {
