@@ -35,6 +35,10 @@ v1::ChatMessage Message(const char* role, std::string content) {
   return m;
 }
 
+// OpenAI's word, and that of the compatible servers (vLLM, llama.cpp, Ollama), for a reply
+// that stopped at max_tokens (or whose reasoning used up the budget) rather than finishing.
+bool CutOffAtTokenLimit(const std::string& finish_reason) { return finish_reason == "length"; }
+
 absl::Status WithContext(const absl::Status& s, absl::string_view what) {
   return absl::Status(s.code(), absl::StrCat(what, ": ", s.message()));
 }
@@ -172,6 +176,8 @@ absl::Status EpisodeContext::Generate(v1::IterationRecord* record, const std::st
   record->set_generator_reply(response->content());
   *record->mutable_generator_usage() = response->usage();
   record->set_generator_model(response->model());
+  record->set_generator_finish_reason(response->finish_reason());
+  record->set_generator_truncated(CutOffAtTokenLimit(response->finish_reason()));
   conversation_.push_back(Message("assistant", response->content()));
   return absl::OkStatus();
 }
@@ -259,6 +265,8 @@ absl::StatusOr<Verdict> EpisodeContext::Evaluate(v1::IterationRecord* record) {
   record->set_evaluator_reply(response->content());
   *record->mutable_evaluator_usage() = response->usage();
   record->set_evaluator_model(response->model());
+  record->set_evaluator_finish_reason(response->finish_reason());
+  record->set_evaluator_truncated(CutOffAtTokenLimit(response->finish_reason()));
   Verdict verdict = ParseVerdict(response->content(), method_.stop_rule());
   record->set_verdict_yes(verdict.yes);
   record->set_feedback(verdict.feedback);

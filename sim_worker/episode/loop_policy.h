@@ -61,8 +61,9 @@ class EpisodeContext {
   const std::vector<v1::ChatMessage>& conversation() const { return conversation_; }
 
   // One generator call on the conversation; the reply is appended to it and recorded in
-  // `record` (reply, usage, latency, cost, model, prompt hashes). `sample_tag` distinguishes
-  // independent samples of the same iteration (e.g. "cand3"); "" for the standard loop.
+  // `record` (reply, usage, latency, cost, model, finish reason and whether the reply was cut
+  // off at the token limit, prompt hashes). `sample_tag` distinguishes independent samples of
+  // the same iteration (e.g. "cand3"); "" for the standard loop.
   absl::Status Generate(v1::IterationRecord* record, const std::string& sample_tag = "");
 
   // Extracts the code from the record's reply, flies it (the loop flight, rendered into the
@@ -74,7 +75,7 @@ class EpisodeContext {
 
   // Asks the evaluator (separate single-step conversation, or the generator's own conversation
   // for a self-evaluating method) about the record's observation and records reply, verdict,
-  // feedback, note, usage, latency and cost.
+  // feedback, note, usage, latency, cost, finish reason and truncation.
   absl::StatusOr<Verdict> Evaluate(v1::IterationRecord* record);
 
   // Appends the correction prompt for `verdict` to the generator conversation.

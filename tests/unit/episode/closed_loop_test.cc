@@ -1,7 +1,8 @@
 // The closed loop against a real gateway whose replies are scripted per call: stop on YES,
 // refine on NO with the exact correction prompt, the cap, replies without code, scripts that
 // raise or never end, prefix sharing vs independent runs, Self-Refine's single conversation,
-// the open loop, the numerical observation, gateway outages, budgets and cancellation.
+// the open loop, the numerical observation, gateway outages, budgets and cancellation, and
+// replies cut off at the token limit.
 #include <fstream>
 #include <thread>
 
@@ -369,6 +370,51 @@ TEST(ClosedLoopTest, SelfRefineEvaluatesInTheGeneratorsConversation) {
   ASSERT_EQ(gen[1].messages_size(), 6);
   EXPECT_EQ(gen[1].messages(4).content(), "NO, action 2 goes south");
   EXPECT_EQ(gen[1].messages(5).content(), Spec("self_refine", 0).method().correction_template());
+}
+
+TEST(ClosedLoopTest, ATruncatedGeneratorReplyIsMarkedInItsIterationRecord) {
+  // The first reply stops mid-script at the token limit; the refinement is complete.
+  ScriptedGateway gw(Replies({"TEXT:Here is the script.\n```python\np = aw.get_drone_position()\n"
+                              "aw.fly_to([p[0], p[1],",
+                              kCorrect},
+                             "North"));
+  gw.SetFinishReasons([](const v1::CompleteRequest& r, int index) -> std::string {
+    return r.task().role() == "generator" && index == 0 ? "length" : "stop";
+  });
+  absl::StatusOr<v1::EpisodeResult> r = RunEpisode(gw, Spec("clgsce", 3, {0, 3}));
+  ASSERT_TRUE(r.ok()) << r.status();
+  ASSERT_EQ(r->iterations_size(), 2);
+  const v1::IterationRecord& cut = r->iterations(0);
+  EXPECT_TRUE(cut.generator_truncated());
+  EXPECT_EQ(cut.generator_finish_reason(), "length");
+  EXPECT_FALSE(cut.evaluator_truncated());
+  EXPECT_EQ(cut.evaluator_finish_reason(), "stop");
+  EXPECT_LT(cut.completeness(), 1.0);  // Scored like any other reply.
+  const v1::IterationRecord& whole = r->iterations(1);
+  EXPECT_FALSE(whole.generator_truncated());
+  EXPECT_EQ(whole.generator_finish_reason(), "stop");
+  EXPECT_TRUE(whole.verdict_yes());
+}
+
+TEST(ClosedLoopTest, ATruncatedSelfEvaluationIsMarkedAsTheEvaluatorsReply) {
+  // A reasoning model that spends its whole budget thinking answers with no text at all.
+  ScriptedGateway gw([](const v1::CompleteRequest& r, int index) -> std::string {
+    if (r.task().role() == "generator") return Fenced(kCorrect);
+    return index == 0 ? "" : "YES";
+  });
+  gw.SetFinishReasons([](const v1::CompleteRequest& r, int index) -> std::string {
+    return r.task().role() == "self_evaluator" && index == 0 ? "length" : "stop";
+  });
+  absl::StatusOr<v1::EpisodeResult> r = RunEpisode(gw, Spec("self_refine", 2));
+  ASSERT_TRUE(r.ok()) << r.status();
+  ASSERT_GE(r->iterations_size(), 1);
+  const v1::IterationRecord& it = r->iterations(0);
+  EXPECT_FALSE(it.generator_truncated());
+  EXPECT_EQ(it.generator_finish_reason(), "stop");
+  EXPECT_TRUE(it.evaluator_truncated());
+  EXPECT_EQ(it.evaluator_finish_reason(), "length");
+  EXPECT_EQ(it.evaluator_reply(), "");
+  EXPECT_FALSE(it.verdict_yes());
 }
 
 TEST(ClosedLoopTest, OpenLoopGeneratesOnceWhateverTheCap) {

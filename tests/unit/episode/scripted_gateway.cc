@@ -17,10 +17,11 @@ namespace {
 class ScriptedProvider : public gateway::Provider {
  public:
   ScriptedProvider(ReplyFn replies, std::shared_ptr<ScriptLog> log,
+                   std::shared_ptr<FinishFn> finish,
                    std::shared_ptr<std::map<std::string, int>> counts,
                    std::shared_ptr<absl::Mutex> mu)
-      : replies_(std::move(replies)), log_(std::move(log)), counts_(std::move(counts)),
-        mu_(std::move(mu)) {}
+      : replies_(std::move(replies)), log_(std::move(log)), finish_(std::move(finish)),
+        counts_(std::move(counts)), mu_(std::move(mu)) {}
 
   gateway::AttemptOutcome Attempt(const gateway::ProviderCall& call) override {
     int index;
@@ -28,12 +29,15 @@ class ScriptedProvider : public gateway::Provider {
       absl::MutexLock lock(mu_.get());
       index = (*counts_)[call.request.task().role()]++;
     }
+    FinishFn finish;
     {
       absl::MutexLock lock(&log_->mu);
       log_->requests.push_back(call.request);
+      finish = *finish_;
     }
     gateway::ProviderReply reply;
     reply.content = replies_(call.request, index);
+    reply.finish_reason = finish ? finish(call.request, index) : "stop";
     reply.model = "scripted";
     reply.prompt_tokens = 100;
     reply.completion_tokens = 10;
@@ -43,6 +47,7 @@ class ScriptedProvider : public gateway::Provider {
  private:
   ReplyFn replies_;
   std::shared_ptr<ScriptLog> log_;
+  std::shared_ptr<FinishFn> finish_;
   std::shared_ptr<std::map<std::string, int>> counts_;
   std::shared_ptr<absl::Mutex> mu_;
 };
@@ -50,7 +55,7 @@ class ScriptedProvider : public gateway::Provider {
 }  // namespace
 
 ScriptedGateway::ScriptedGateway(ReplyFn replies, std::string grpc_address, double budget_usd)
-    : log_(std::make_shared<ScriptLog>()) {
+    : log_(std::make_shared<ScriptLog>()), finish_(std::make_shared<FinishFn>()) {
   gateway::GatewayServerOptions options;
   options.grpc_address = std::move(grpc_address);
   options.http_enabled = false;
@@ -67,11 +72,12 @@ ScriptedGateway::ScriptedGateway(ReplyFn replies, std::string grpc_address, doub
   auto counts = std::make_shared<std::map<std::string, int>>();
   auto mu = std::make_shared<absl::Mutex>();
   std::shared_ptr<ScriptLog> log = log_;
+  std::shared_ptr<FinishFn> finish = finish_;
   options.gateway.providers.Register(
-      "scripted", [replies, log, counts, mu](const v1::ModelProfile&,
-                                             const gateway::ProviderContext&)
+      "scripted", [replies, log, finish, counts, mu](const v1::ModelProfile&,
+                                                     const gateway::ProviderContext&)
                       -> absl::StatusOr<std::unique_ptr<gateway::Provider>> {
-        return std::make_unique<ScriptedProvider>(replies, log, counts, mu);
+        return std::make_unique<ScriptedProvider>(replies, log, finish, counts, mu);
       });
   absl::StatusOr<std::unique_ptr<gateway::GatewayServer>> server =
       gateway::GatewayServer::Start(std::move(options));
@@ -79,6 +85,11 @@ ScriptedGateway::ScriptedGateway(ReplyFn replies, std::string grpc_address, doub
 }
 
 ScriptedGateway::~ScriptedGateway() { Stop(); }
+
+void ScriptedGateway::SetFinishReasons(FinishFn finish) {
+  absl::MutexLock lock(&log_->mu);
+  *finish_ = std::move(finish);
+}
 
 void ScriptedGateway::Stop() {
   if (server_) server_->Stop();

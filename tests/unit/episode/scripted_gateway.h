@@ -18,6 +18,8 @@ namespace uavfarm::episode::testing {
 
 // Reply text for one request; `index` counts the calls of the request's role (0-based).
 using ReplyFn = std::function<std::string(const v1::CompleteRequest& request, int index)>;
+// The finish reason of the same reply (e.g. "length" for one cut off at the token limit).
+using FinishFn = ReplyFn;
 
 struct ScriptLog {
   absl::Mutex mu;
@@ -44,6 +46,8 @@ class ScriptedGateway {
   ~ScriptedGateway();
 
   bool ok() const { return server_ != nullptr; }
+  // Replies finish with `finish(request, index)` from now on; by default every reply "stop"s.
+  void SetFinishReasons(FinishFn finish);
   std::string target() const { return server_->grpc_target(); }
   std::shared_ptr<grpc::Channel> Channel() const;
   // The gateway itself, for runners that call it in-process.
@@ -53,6 +57,7 @@ class ScriptedGateway {
 
  private:
   std::shared_ptr<ScriptLog> log_;
+  std::shared_ptr<FinishFn> finish_;  // Guarded by log_->mu.
   std::unique_ptr<gateway::GatewayServer> server_;
 };
 

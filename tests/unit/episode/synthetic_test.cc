@@ -17,7 +17,8 @@
 namespace uavfarm::episode {
 namespace {
 
-std::unique_ptr<gateway::GatewayServer> SyntheticGateway() {
+// `generator_max_tokens` > 0 caps the generator profile's replies.
+std::unique_ptr<gateway::GatewayServer> SyntheticGateway(int generator_max_tokens = 0) {
   gateway::GatewayServerOptions options;
   options.http_enabled = false;
   options.gateway.config.set_cache_mode(v1::CACHE_OFF);
@@ -28,6 +29,9 @@ std::unique_ptr<gateway::GatewayServer> SyntheticGateway() {
     p->set_model(absl::StrCat("synthetic-", name));
     p->set_usd_per_mtok_input(1.1);
     p->set_usd_per_mtok_output(4.4);
+    if (generator_max_tokens > 0 && absl::string_view(name) == "synth-gen") {
+      p->mutable_default_params()->set_max_tokens(generator_max_tokens);
+    }
   }
   absl::StatusOr<std::unique_ptr<gateway::GatewayServer>> server =
       gateway::GatewayServer::Start(std::move(options));
@@ -82,11 +86,16 @@ TEST(SyntheticMethodsTest, AllFourMethodsRunOnThePublishedAdvancedSuite) {
         EXPECT_GE(it.completeness(), 0.0);
         EXPECT_LE(it.completeness(), 1.0);
         EXPECT_GT(it.generator_usage().prompt_tokens(), 0);
+        EXPECT_EQ(it.generator_finish_reason(), "stop");  // No max_tokens: nothing is cut.
+        EXPECT_FALSE(it.generator_truncated());
         if (name == "gsce") {
           EXPECT_TRUE(it.evaluator_reply().empty());
+          EXPECT_EQ(it.evaluator_finish_reason(), "");
         } else {
           EXPECT_FALSE(it.observation().empty());
           EXPECT_FALSE(it.evaluator_reply().empty());
+          EXPECT_EQ(it.evaluator_finish_reason(), "stop");
+          EXPECT_FALSE(it.evaluator_truncated());
         }
       }
       // A closed loop stops exactly at its first accepting verdict.
@@ -110,6 +119,47 @@ TEST(SyntheticMethodsTest, AllFourMethodsRunOnThePublishedAdvancedSuite) {
     RecordProperty(absl::StrCat(name, "_completeness_cap", kCap), std::to_string(sum_cap / 20));
     std::printf("%-12s completeness cap 0: %.3f  cap %d: %.3f  refined episodes: %d\n",
                 std::string(name).c_str(), sum_cap0 / 20, kCap, sum_cap / 20, refined);
+  }
+}
+
+TEST(SyntheticMethodsTest, AGeneratorCappedByMaxTokensIsRecordedAsTruncated) {
+  absl::StatusOr<v1::Suite> suite = datasets::LoadClgsceSuite(UAVFARM_CLGSCE_DIR, "advanced");
+  ASSERT_TRUE(suite.ok()) << suite.status();
+  std::unique_ptr<gateway::GatewayServer> gw = SyntheticGateway(/*generator_max_tokens=*/25);
+  ASSERT_NE(gw, nullptr);
+  RunnerOptions options;
+  options.worker_id = "synthetic-test";
+  options.llm.unavailable_retry_s = 5;
+  std::unique_ptr<EpisodeRunner> runner = MakeClosedLoopRunner(
+      grpc::CreateChannel(gw->grpc_target(), grpc::InsecureChannelCredentials()), options);
+  std::atomic<bool> cancelled{false};
+  v1::MethodSpec m;
+  m.set_name("clgsce");
+  absl::StatusOr<v1::MethodSpec> method = ResolveMethod(m);
+  ASSERT_TRUE(method.ok());
+  method->set_generator_profile("synth-gen");
+  method->set_evaluator_profile("synth-eval");
+  v1::EpisodeSpec e;
+  e.set_episode_id("capped");
+  e.set_sweep_id("synthetic-test");
+  *e.mutable_task() = suite->tasks(0);
+  e.set_suite(suite->name());
+  *e.mutable_method() = *method;
+  e.mutable_evaluator_config()->set_name("own");
+  *e.mutable_evaluator_config()->mutable_parts() = method->evaluator_parts();
+  e.set_iteration_cap(1);
+  e.add_report_caps(1);
+  e.set_seed(7);
+  absl::StatusOr<v1::EpisodeResult> r = runner->Run(e, cancelled);
+  ASSERT_TRUE(r.ok()) << r.status();
+  ASSERT_GE(r->iterations_size(), 1);
+  for (const v1::IterationRecord& it : r->iterations()) {
+    // 25 tokens hold no whole script: every reply stops at the cap, and says so.
+    EXPECT_TRUE(it.generator_truncated());
+    EXPECT_EQ(it.generator_finish_reason(), "length");
+    EXPECT_EQ(it.generator_usage().completion_tokens(), 25);
+    EXPECT_FALSE(it.evaluator_truncated());
+    EXPECT_EQ(it.evaluator_finish_reason(), "stop");
   }
 }
 
