@@ -151,6 +151,13 @@ absl::StatusOr<scoring::FlightPathPlot> EpisodeFlightPlot(const v1::EpisodeSpec&
   if (!trace.error().empty()) {
     plot.notes.push_back(absl::StrCat("Runtime error: ", trace.error()));
   }
+  if (rec->generator_truncated() || rec->evaluator_truncated()) {
+    const char* whose = !rec->evaluator_truncated() ? "generator's reply was"
+                        : !rec->generator_truncated() ? "evaluator's reply was"
+                                                      : "generator's and evaluator's replies were";
+    plot.notes.push_back(absl::StrCat("The ", whose, " cut off at the token limit (finish reason "
+                                      "\"length\")."));
+  }
   const std::string text = episode.task().text();
   if (!text.empty()) {
     plot.notes.push_back(absl::StrCat("Task: ", text.size() > 150 ? text.substr(0, 147) + "..."

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 #include <future>
+#include <optional>
 #include <set>
 #include <tuple>
 
@@ -920,9 +921,71 @@ absl::StatusOr<Table> EvalAccuracyTable(const EvalAccuracyData& data) {
   return t;
 }
 
+// Whether the iteration asked the evaluator: a reasoning model that spent its budget thinking
+// answers with no text, but with a finish reason.
+bool Evaluated(const v1::IterationRecord& it) {
+  return !it.evaluator_reply().empty() || !it.evaluator_finish_reason().empty();
+}
+
+// Replies cut off at the token limit in one cell (suite, method, evaluator configuration),
+// over every iteration of every episode.
+struct TruncationCount {
+  std::string suite, method, config;
+  int64_t generator = 0, generator_truncated = 0;
+  int64_t evaluator = 0, evaluator_truncated = 0;
+  int episodes = 0, episodes_truncated = 0;
+};
+
+// The truncated-replies table, one row per cell in plan order; nullopt when no reply was cut
+// off, so a sweep without truncation (every synthetic sweep without max_tokens) is unchanged.
+std::optional<Table> TruncationTable(const std::vector<TruncationCount>& cells) {
+  int64_t generator = 0, evaluator = 0, truncated = 0;
+  int episodes = 0, affected = 0;
+  for (const TruncationCount& c : cells) {
+    generator += c.generator;
+    evaluator += c.evaluator;
+    truncated += c.generator_truncated + c.evaluator_truncated;
+    episodes += c.episodes;
+    affected += c.episodes_truncated;
+  }
+  if (truncated == 0) return std::nullopt;
+  Table t;
+  t.title = "Replies cut off at the token limit (finish reason \"length\")";
+  t.label = "truncated-replies";
+  t.groups = {{"", 3}, {"Generator", 2}, {"Evaluator", 2}, {"", 2}};
+  for (const char* h : {"Suite", "Method", "Configuration"}) {
+    t.columns.push_back({h, scoring::Align::kLeft});
+  }
+  for (const char* h : {"Replies", "Truncated", "Replies", "Truncated", "Episodes",
+                        "Episodes with a truncated reply"}) {
+    t.columns.push_back({h});
+  }
+  for (const TruncationCount& c : cells) {
+    if (c.episodes == 0) continue;
+    t.AddRow({Cell::Text(c.suite), Cell::Text(c.method), Cell::Text(c.config),
+              Cell::Number(static_cast<double>(c.generator), 0),
+              Cell::Number(static_cast<double>(c.generator_truncated), 0),
+              Cell::Number(static_cast<double>(c.evaluator), 0),
+              Cell::Number(static_cast<double>(c.evaluator_truncated), 0),
+              Cell::Number(c.episodes, 0), Cell::Number(c.episodes_truncated, 0)});
+  }
+  t.notes.push_back(
+      "A reply is truncated when the provider's finish reason is \"length\": it stopped at "
+      "max_tokens, or a reasoning model spent the budget thinking. It is scored like any other "
+      "reply (the code or the verdict is read from what arrived); the iteration records mark it "
+      "(generator_truncated, evaluator_truncated). Self-evaluating methods count their "
+      "self-evaluations as evaluator replies.");
+  t.notes.push_back(absl::StrCat(
+      "n = ", generator + evaluator, " replies (", generator, " generator, ", evaluator,
+      " evaluator) in ", episodes, " episodes, every iteration of every episode including failed "
+      "ones; ", truncated, " truncated, in ", affected, " episodes."));
+  t.notes.push_back("Interval method: none (counts).");
+  return t;
+}
+
 void LlmUsage::Add(const v1::EpisodeResult& result) {
   for (const v1::IterationRecord& it : result.iterations()) {
-    calls += 1 + (it.evaluator_reply().empty() ? 0 : 1);
+    calls += 1 + (Evaluated(it) ? 1 : 0);
     tokens += it.generator_usage().prompt_tokens() + it.generator_usage().completion_tokens() +
               it.evaluator_usage().prompt_tokens() + it.evaluator_usage().completion_tokens();
     cost_usd += it.cost_usd();
@@ -935,6 +998,15 @@ absl::StatusOr<Report> BuildReport(const v1::SweepSpec& spec, const std::string&
                                    const ReportExtras& extras) {
   std::map<std::string, const v1::EpisodeSpec*> by_id;
   for (const v1::EpisodeSpec& e : episodes) by_id[e.episode_id()] = &e;
+  // Truncation cells in plan order, so the table does not depend on the order results landed.
+  std::vector<TruncationCount> truncation;
+  std::map<std::tuple<std::string, std::string, std::string>, size_t> truncation_cell;
+  for (const v1::EpisodeSpec& e : episodes) {
+    auto key = std::make_tuple(e.suite(), e.method().name(), e.evaluator_config().name());
+    if (truncation_cell.emplace(key, truncation.size()).second) {
+      truncation.push_back({e.suite(), e.method().name(), e.evaluator_config().name()});
+    }
+  }
 
   Report report;
   std::vector<Outcome> outcomes;
@@ -958,6 +1030,19 @@ absl::StatusOr<Report> BuildReport(const v1::SweepSpec& spec, const std::string&
       }
     }
     usage.Add(r);
+    TruncationCount& cut = truncation[truncation_cell.at(
+        std::make_tuple(e.suite(), e.method().name(), e.evaluator_config().name()))];
+    ++cut.episodes;
+    int64_t episode_cut = 0;
+    for (const v1::IterationRecord& rec : r.iterations()) {
+      ++cut.generator;
+      cut.evaluator += Evaluated(rec) ? 1 : 0;
+      cut.generator_truncated += rec.generator_truncated() ? 1 : 0;
+      cut.evaluator_truncated += rec.evaluator_truncated() ? 1 : 0;
+      episode_cut += (rec.generator_truncated() ? 1 : 0) + (rec.evaluator_truncated() ? 1 : 0);
+    }
+    cut.episodes_truncated += episode_cut > 0 ? 1 : 0;
+    report.truncated_replies += episode_cut;
     if (r.status() != v1::EPISODE_DONE) {
       failed.AddRow({Cell::Text(r.episode_id()), Cell::Text(e.suite()), Cell::Text(e.task().id()),
                      Cell::Text(e.method().name()), Cell::Number(e.repetition(), 0),
@@ -1008,6 +1093,10 @@ absl::StatusOr<Report> BuildReport(const v1::SweepSpec& spec, const std::string&
                   spec.seed(), ": ", results.size(), " episodes, ", failed.rows.size(),
                   " failed on every attempt; ", usage.calls, " LLM calls, ", usage.tokens,
                   " tokens, $", absl::StrFormat("%.4f", usage.cost_usd), ".");
+  if (report.truncated_replies > 0) {
+    absl::StrAppend(&report.headline, " Replies cut off at the token limit: ",
+                    report.truncated_replies, " (table truncated-replies).");
+  }
 
   if (!outcomes.empty()) {
     // The parts only read the outcomes and derive their own seeds, and most of their time is
@@ -1041,6 +1130,7 @@ absl::StatusOr<Report> BuildReport(const v1::SweepSpec& spec, const std::string&
     if (!f.ok()) return f.status();
     report.figures.push_back(*std::move(f));
   }
+  if (std::optional<Table> t = TruncationTable(truncation)) report.tables.push_back(*std::move(t));
   if (!failed.rows.empty()) report.tables.push_back(std::move(failed));
   for (const Table& t : report.tables) {
     if (absl::Status s = scoring::ValidateTable(t); !s.ok()) {

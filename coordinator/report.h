@@ -6,7 +6,8 @@
 // task (Table V and the failure-count figure), SR and completeness per evaluator configuration,
 // and SR / completeness / time / price per iteration cap, plus paired comparisons of methods.
 // Episodes recorded failed (after every attempt) are excluded from the metrics and counted in a
-// table of their own. The report's first line says when the LLM was synthetic. When the
+// table of their own, and so are replies cut off at the token limit (only when there are
+// any). The report's first line says when the LLM was synthetic. When the
 // evaluation-accuracy experiment's result is given (ReportExtras), its table and figure join.
 // Every table's notes state n (tasks x repetitions) and the interval method.
 //
@@ -87,6 +88,7 @@ struct Report {
   int64_t llm_calls = 0;
   int64_t tokens = 0;
   double cost_usd = 0;
+  int64_t truncated_replies = 0;        // Generator and evaluator replies cut off at the limit.
 };
 
 // Optional inputs that live outside the sweep's journal.

@@ -77,7 +77,12 @@ std::string RenderReportPage(const Report& report, const ReportPageInfo& info,
   }
   absl::StrAppend(&out, "- Totals: ", report.episodes, " episodes (", report.failed_episodes,
                   " failed on every attempt), ", report.llm_calls, " LLM calls, ", report.tokens,
-                  " tokens, $", absl::StrFormat("%.4f", report.cost_usd), "\n");
+                  " tokens, $", absl::StrFormat("%.4f", report.cost_usd),
+                  report.truncated_replies > 0
+                      ? absl::StrCat("; ", report.truncated_replies,
+                                     " replies cut off at the token limit")
+                      : "",
+                  "\n");
   const std::string dir = info.run_dir_display.empty() ? run_dir : info.run_dir_display;
   absl::StrAppend(&out, "- Reproduce: `uavfarm submit ", dir, "/", spec_file,
                   "` against a coordinator and gateway with the same profiles; with a "

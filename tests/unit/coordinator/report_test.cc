@@ -1,7 +1,10 @@
 #include "coordinator/report.h"
 
+#include <map>
+
 #include "absl/strings/str_cat.h"
 #include "coordinator/planner.h"
+#include "coordinator/report_page.h"
 #include "coordinator/spec.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
@@ -9,7 +12,9 @@
 namespace uavfarm::coordinator {
 namespace {
 
+using ::testing::Contains;
 using ::testing::HasSubstr;
+using ::testing::Not;
 using ::testing::StartsWith;
 
 struct Fixture {
@@ -98,6 +103,79 @@ TEST(ReportTest, TablesCarryTheRightNumbers) {
                                                "failed-complexity-clgsce-advanced",
                                                "failures-per-task-clgsce-advanced",
                                                "caps-clgsce-clgsce-advanced", "failed-episodes"}));
+  // No reply was cut off: no truncation table, nothing about it in the headline.
+  EXPECT_THAT(labels, Not(Contains("truncated-replies")));
+  EXPECT_EQ(report->truncated_replies, 0);
+  EXPECT_THAT(report->headline, Not(HasSubstr("cut off")));
+}
+
+const scoring::Table* FindTable(const Report& report, const std::string& label) {
+  for (const scoring::Table& t : report.tables) {
+    if (t.label == label) return &t;
+  }
+  return nullptr;
+}
+
+// The row's cells as text, for the row whose method is `method`.
+std::vector<std::string> RowOf(const scoring::Table& t, const std::string& method) {
+  for (const scoring::Row& row : t.rows) {
+    if (scoring::FormatCell(row.cells[1]) != method) continue;
+    std::vector<std::string> cells;
+    for (const scoring::Cell& c : row.cells) cells.push_back(scoring::FormatCell(c));
+    return cells;
+  }
+  return {};
+}
+
+TEST(ReportTest, RepliesCutOffAtTheTokenLimitAreCountedPerCell) {
+  Fixture f = Make("gpt-test");
+  std::map<std::string, const v1::EpisodeSpec*> spec_of;
+  for (const v1::EpisodeSpec& e : f.episodes) spec_of[e.episode_id()] = &e;
+  bool evaluator_cut = false;
+  for (v1::EpisodeResult& r : f.results) {
+    if (r.iterations().empty()) continue;  // The failed episode.
+    v1::IterationRecord* it = r.mutable_iterations(0);
+    const v1::EpisodeSpec& e = *spec_of.at(r.episode_id());
+    // gsce on task 1: every generator reply stopped at max_tokens (3 episodes).
+    if (e.method().name() == "gsce" && e.task().id() == "advanced/1") {
+      it->set_generator_finish_reason("length");
+      it->set_generator_truncated(true);
+    }
+    // One clgsce evaluator spent its whole budget thinking: no text, only the finish reason.
+    if (e.method().name() == "clgsce" && !evaluator_cut) {
+      evaluator_cut = true;
+      it->set_evaluator_finish_reason("length");
+      it->set_evaluator_truncated(true);
+    }
+  }
+  ASSERT_TRUE(evaluator_cut);
+  absl::StatusOr<Report> report = BuildReport(f.sweep.spec, "rep-1", f.episodes, f.results);
+  ASSERT_TRUE(report.ok()) << report.status();
+  EXPECT_EQ(report->truncated_replies, 4);
+  EXPECT_EQ(report->llm_calls, 17 + 1);  // 17 generator replies and the empty evaluator one.
+  EXPECT_THAT(report->headline,
+              HasSubstr("Replies cut off at the token limit: 4 (table truncated-replies)."));
+  const scoring::Table* t = FindTable(*report, "truncated-replies");
+  ASSERT_NE(t, nullptr);
+  ASSERT_EQ(t->rows.size(), 2u);
+  // Generator replies, truncated; evaluator replies, truncated; episodes, with a truncated one.
+  std::vector<std::string> gsce = RowOf(*t, "gsce");
+  ASSERT_EQ(gsce.size(), 9u);
+  EXPECT_EQ(std::vector<std::string>(gsce.begin() + 3, gsce.end()),
+            (std::vector<std::string>{"9", "3", "0", "0", "9", "3"}));
+  std::vector<std::string> clgsce = RowOf(*t, "clgsce");
+  ASSERT_EQ(clgsce.size(), 9u);
+  EXPECT_EQ(std::vector<std::string>(clgsce.begin() + 3, clgsce.end()),
+            (std::vector<std::string>{"8", "0", "1", "1", "9", "1"}));
+  // Before the failed episodes, in every format, and on the page's totals line.
+  EXPECT_EQ(report->tables.back().label, "failed-episodes");
+  EXPECT_EQ(report->tables[report->tables.size() - 2].label, "truncated-replies");
+  EXPECT_THAT(*RenderReport(*report, "md"), HasSubstr("Replies cut off at the token limit"));
+  ReportPageInfo info;
+  info.sweep_id = "rep-1";
+  info.spec = f.sweep.spec;
+  EXPECT_THAT(RenderReportPage(*report, info, ::testing::TempDir()),
+              HasSubstr(", $0.0000; 4 replies cut off at the token limit\n"));
 }
 
 TEST(ReportTest, SyntheticRunsSayItOnTheirFirstLineInEveryFormat) {

@@ -72,6 +72,25 @@ TEST(EpisodePlotTest, FlownAndGroundTruthPathsWithTheMismatchHighlighted) {
   EXPECT_EQ(doc.Count("//s:rect[@class='action mismatch']"), 2u);
 }
 
+TEST(EpisodePlotTest, ATruncatedReplyIsNotedUnderThePlot) {
+  Fixture f = MakeFixture("m");
+  auto note_of = [&](const v1::EpisodeResult& r) {
+    absl::StatusOr<scoring::FlightPathPlot> plot =
+        coordinator::EpisodeFlightPlot(Spec(f, kEpisode), r);
+    EXPECT_TRUE(plot.ok()) << plot.status();
+    std::string cut;
+    for (const std::string& n : plot->notes) {
+      if (n.find("token limit") != std::string::npos) cut = n;
+    }
+    return cut;
+  };
+  EXPECT_EQ(note_of(Result(f, kEpisode)), "");
+  v1::EpisodeResult cut = Result(f, kEpisode);
+  for (v1::IterationRecord& it : *cut.mutable_iterations()) it.set_generator_truncated(true);
+  EXPECT_EQ(note_of(cut),
+            "The generator's reply was cut off at the token limit (finish reason \"length\").");
+}
+
 TEST(EpisodePlotTest, MissingIterationsAreClearErrors) {
   Fixture f = MakeFixture("m");
   EXPECT_EQ(coordinator::EpisodeFlightPlot(Spec(f, kEpisode), Result(f, kEpisode), 5)
