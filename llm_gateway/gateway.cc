@@ -76,6 +76,7 @@ class MissingKeyProvider : public Provider {
   explicit MissingKeyProvider(absl::Status reason) : reason_(std::move(reason)) {}
   AttemptOutcome Attempt(const ProviderCall&) override { return AttemptOutcome::Fatal(reason_); }
   bool Metered() const override { return false; }
+  absl::Status Check(absl::Time) override { return reason_; }
 
  private:
   const absl::Status reason_;
@@ -141,6 +142,27 @@ absl::StatusOr<std::unique_ptr<Gateway>> Gateway::Create(GatewayOptions options)
   return gateway;
 }
 
+absl::Status Gateway::CheckProfile(const std::string& name, absl::Time deadline) {
+  auto it = profiles_.find(name);
+  if (it == profiles_.end()) {
+    std::vector<std::string> names;
+    for (const auto& [configured, p] : profiles_) names.push_back(configured);
+    return absl::NotFoundError(absl::StrCat("unknown model profile '", name,
+                                            "'; configured: ", absl::StrJoin(names, ", ")));
+  }
+  absl::Status s = it->second.provider->Check(deadline);
+  if (!s.ok()) {
+    LogLine(absl::StrCat("check profile=", name, " status=",
+                         absl::StatusCodeToString(s.code()), " error=", s.message()));
+  }
+  return s;
+}
+
+bool Gateway::ComputesLocally(const std::string& name) const {
+  auto it = profiles_.find(name);
+  return it != profiles_.end() && it->second.provider->ComputesLocally();
+}
+
 void Gateway::Shutdown() {
   for (auto& [name, profile] : profiles_) profile.limiter->Shutdown();
 }
@@ -170,6 +192,7 @@ absl::StatusOr<v1::CompleteResponse> Gateway::Complete(const v1::CompleteRequest
       v1::CompleteResponse response = **std::move(hit);
       response.set_cache_hit(true);
       response.set_attempts(0);
+      response.clear_queued_s();
       LogLine(absl::StrCat("complete profile=", name, " sweep=", sweep, " key=",
                            key.substr(0, 12), " cache=hit"));
       return response;
@@ -191,7 +214,10 @@ absl::StatusOr<v1::CompleteResponse> Gateway::Complete(const v1::CompleteRequest
   }
   if (profile.cache_mode == v1::CACHE_READ_WRITE) {
     CacheEntryInfo info{name, sweep, material};
-    if (absl::Status s = cache_->Put(key, info, *response); !s.ok()) {
+    // The wait belongs to this call, not to the reply: a replay must not report it.
+    v1::CompleteResponse stored = *response;
+    stored.clear_queued_s();
+    if (absl::Status s = cache_->Put(key, info, stored); !s.ok()) {
       // The caller still gets its answer; a lost cache entry costs only a repeat call.
       LogLine(absl::StrCat("cache put failed for key=", key.substr(0, 12), ": ", s.message()));
     }
@@ -242,15 +268,18 @@ absl::StatusOr<v1::CompleteResponse> Gateway::CallProvider(Profile& profile,
   const int max_attempts = metered ? 1 + config.max_retries() : 1;
   const absl::Duration min_time_left = (deadline - clock_->Now()) / 10;
   absl::Status last_error;
+  absl::Duration queued;
   for (int attempt = 1; attempt <= max_attempts; ++attempt) {
     Permit permit;
     if (metered) {
       accounting_.Queued(config.name(), sweep, +1);
       // A call is not sent with less than a tenth of its time budget left: it would most
       // likely time out after using a slot of the provider's window.
+      const absl::Time queued_at = clock_->Now();
       absl::StatusOr<Permit> admitted =
           profile.limiter->Acquire(sweep, token_estimate, deadline, min_time_left);
       accounting_.Queued(config.name(), sweep, -1);
+      queued += clock_->Now() - queued_at;
       if (!admitted.ok()) {
         if (last_error.ok()) return admitted.status();
         return absl::Status(admitted.status().code(),
@@ -290,6 +319,7 @@ absl::StatusOr<v1::CompleteResponse> Gateway::CallProvider(Profile& profile,
       response.set_model(outcome.reply.model.empty() ? config.model() : outcome.reply.model);
       response.set_finish_reason(std::move(outcome.reply.finish_reason));
       response.set_cache_key(key);
+      response.set_queued_s(absl::ToDoubleSeconds(queued));
       accounting_.Succeeded(config.name(), sweep, response.usage(), spent);
       return response;
     }

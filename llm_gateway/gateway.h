@@ -45,6 +45,15 @@ class Gateway {
   absl::StatusOr<v1::CompleteResponse> Complete(
       const v1::CompleteRequest& request, absl::Time caller_deadline = absl::InfiniteFuture());
 
+  // Whether profile `name` can serve (Provider::Check): NOT_FOUND for an unknown profile, else
+  // the provider's verdict (a missing key, a refused key, an unreachable endpoint, an unknown
+  // model), before any call of a sweep is spent.
+  absl::Status CheckProfile(const std::string& name, absl::Time deadline);
+
+  // Whether calls of profile `name` are answered with this process's CPU (synthetic, replay;
+  // Provider::ComputesLocally); false for an unknown profile.
+  bool ComputesLocally(const std::string& name) const;
+
   v1::StatsResponse Stats(const v1::StatsRequest& request);
 
   // Counters and gauges in the Prometheus text exposition format.

@@ -36,6 +36,22 @@ class LlmGatewayService final : public v1::LlmGateway::Service {
     return grpc::Status::OK;
   }
 
+  grpc::Status CheckProfiles(grpc::ServerContext* context,
+                             const v1::CheckProfilesRequest* request,
+                             v1::CheckProfilesResponse* response) override {
+    if (grpc::Status s = Authorize(*context); !s.ok()) return s;
+    const absl::Time deadline = std::min(absl::FromChrono(context->deadline()),
+                                         absl::Now() + absl::Seconds(30));
+    for (const std::string& name : request->profiles()) {
+      const absl::Status s = gateway_->CheckProfile(name, deadline);
+      v1::ProfileCheck* check = response->add_checks();
+      check->set_profile(name);
+      check->set_code(static_cast<int32_t>(s.code()));
+      check->set_error(std::string(s.message()));
+    }
+    return grpc::Status::OK;
+  }
+
   grpc::Status Stats(grpc::ServerContext* context, const v1::StatsRequest* request,
                      v1::StatsResponse* response) override {
     if (grpc::Status s = Authorize(*context); !s.ok()) return s;

@@ -138,7 +138,9 @@ OpenAiProvider::OpenAiProvider(const v1::ModelProfile& profile, std::string api_
     : profile_name_(profile.name()),
       key_source_(KeySource(profile)),
       api_key_(std::move(api_key)),
-      url_(absl::StrCat(profile.base_url(), "/chat/completions")) {
+      url_(absl::StrCat(profile.base_url(), "/chat/completions")),
+      models_url_(absl::StrCat(profile.base_url(), "/models")),
+      model_(profile.model()) {
   GlobalInit();
 }
 
@@ -299,6 +301,73 @@ AttemptOutcome OpenAiProvider::AttemptOnce(const ProviderCall& call, absl::Durat
       absl::FailedPreconditionError(
           absl::StrCat(where, ": unexpected HTTP ", status, " from ", url_, ": ", provider_message)),
       status);
+}
+
+absl::Status OpenAiProvider::Check(absl::Time deadline) {
+  const std::string where = absl::StrCat("profile '", profile_name_, "'");
+  const absl::Duration remaining = deadline - absl::Now();
+  if (remaining <= absl::ZeroDuration()) {
+    return absl::DeadlineExceededError(where + ": no time left to check the endpoint");
+  }
+  CURL* curl = curl_easy_init();
+  if (curl == nullptr) return absl::InternalError(where + ": curl_easy_init failed");
+  Received received;
+  curl_slist* headers = nullptr;
+  std::string authorization;
+  if (!api_key_.empty()) {
+    authorization = absl::StrCat("Authorization: Bearer ", api_key_);
+    headers = curl_slist_append(headers, authorization.c_str());
+  }
+  const long timeout_ms = std::max<long>(1, absl::ToInt64Milliseconds(remaining));
+  curl_easy_setopt(curl, CURLOPT_URL, models_url_.c_str());
+  curl_easy_setopt(curl, CURLOPT_PROTOCOLS_STR, "http,https");
+  curl_easy_setopt(curl, CURLOPT_HTTPHEADER, headers);
+  curl_easy_setopt(curl, CURLOPT_WRITEFUNCTION, OnBody);
+  curl_easy_setopt(curl, CURLOPT_WRITEDATA, &received);
+  curl_easy_setopt(curl, CURLOPT_HEADERFUNCTION, OnHeader);
+  curl_easy_setopt(curl, CURLOPT_HEADERDATA, &received);
+  curl_easy_setopt(curl, CURLOPT_TIMEOUT_MS, timeout_ms);
+  curl_easy_setopt(curl, CURLOPT_CONNECTTIMEOUT_MS, std::min<long>(timeout_ms, 10000));
+  curl_easy_setopt(curl, CURLOPT_NOSIGNAL, 1L);
+  const CURLcode code = curl_easy_perform(curl);
+  long http_status = 0;
+  curl_easy_getinfo(curl, CURLINFO_RESPONSE_CODE, &http_status);
+  curl_slist_free_all(headers);
+  curl_easy_cleanup(curl);
+  if (code != CURLE_OK) {
+    return absl::UnavailableError(absl::StrCat(where, ": cannot reach ", models_url_, ": ",
+                                               curl_easy_strerror(code)));
+  }
+  const int status = static_cast<int>(http_status);
+  if (status == 401 || status == 403) {
+    return absl::PermissionDeniedError(absl::StrCat(
+        where, ": the provider refused the credentials (HTTP ", status, "); check the key from ",
+        key_source_));
+  }
+  if (status == 404) return absl::OkStatus();  // No listing here; the first call will tell.
+  if (status < 200 || status >= 300) {
+    return absl::UnavailableError(absl::StrCat(
+        where, ": ", models_url_, " answered HTTP ", status, ": ",
+        RedactSecret(ProviderMessage(received.body), api_key_)));
+  }
+  json parsed = json::parse(received.body, nullptr, /*allow_exceptions=*/false);
+  if (!parsed.is_object() || !parsed.contains("data") || !parsed["data"].is_array()) {
+    return absl::OkStatus();  // Not a listing we can read; not a reason to refuse.
+  }
+  std::vector<std::string> listed;
+  for (const json& entry : parsed["data"]) {
+    if (!entry.is_object() || !entry.contains("id") || !entry["id"].is_string()) continue;
+    listed.push_back(entry["id"].get<std::string>());
+    if (listed.back() == model_) return absl::OkStatus();
+  }
+  std::string names;
+  for (size_t i = 0; i < listed.size() && i < 10; ++i) {
+    absl::StrAppend(&names, i == 0 ? "" : ", ", listed[i]);
+  }
+  if (listed.size() > 10) absl::StrAppend(&names, ", ...");
+  return absl::NotFoundError(absl::StrCat(where, ": model '", model_, "' is not served by ",
+                                          models_url_, " (it lists: ",
+                                          names.empty() ? "none" : names, ")"));
 }
 
 }  // namespace uavfarm::gateway

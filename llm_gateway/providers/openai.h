@@ -7,6 +7,7 @@
 // 404 and other 4xx are fatal; 408/409/5xx, 429, timeouts, connection failures and malformed
 // bodies are retryable, with the provider's Retry-After / x-ratelimit-reset-* hint read from
 // this attempt's headers. Connections are reused across attempts through a pool of handles.
+// Check() asks the endpoint's model listing whether the profile can serve at all.
 #ifndef UAVFARM_LLM_GATEWAY_PROVIDERS_OPENAI_H_
 #define UAVFARM_LLM_GATEWAY_PROVIDERS_OPENAI_H_
 
@@ -30,6 +31,10 @@ class OpenAiProvider : public Provider {
   OpenAiProvider(const v1::ModelProfile& profile, std::string api_key);
   ~OpenAiProvider() override;
   AttemptOutcome Attempt(const ProviderCall& call) override;
+  // GET {base_url}/models with the key: refused key, unreachable endpoint and a model the
+  // endpoint does not list are errors. An endpoint without a listing (404) passes: the first
+  // call will tell.
+  absl::Status Check(absl::Time deadline) override;
 
  private:
   AttemptOutcome AttemptOnce(const ProviderCall& call, absl::Duration* send_delay);
@@ -40,6 +45,8 @@ class OpenAiProvider : public Provider {
   const std::string key_source_;  // "env OPENAI_API_KEY" / "key file /x" / "no key".
   const std::string api_key_;
   const std::string url_;
+  const std::string models_url_;
+  const std::string model_;
 
   absl::Mutex mu_;
   std::vector<void*> idle_handles_ ABSL_GUARDED_BY(mu_);

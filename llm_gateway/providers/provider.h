@@ -92,6 +92,14 @@ class Provider {
   // Metered providers go through the profile's rate limiter, budget checks and retries.
   // A provider that never reaches a model (replay) returns false.
   virtual bool Metered() const { return true; }
+  // The provider answers with this process's CPU (the synthetic model computes a reply, replay
+  // reads one) instead of waiting on a remote model: an in-process caller should count the
+  // call as computing, not as waiting.
+  virtual bool ComputesLocally() const { return false; }
+  // Whether the provider can serve the profile at all, found out as cheaply as it can (no
+  // completion where a listing tells): the key is readable and accepted, the endpoint
+  // reachable, the model known. Called before a sweep spends anything; OK by default.
+  virtual absl::Status Check(absl::Time /*deadline*/) { return absl::OkStatus(); }
 };
 
 // What a factory gets besides the profile.

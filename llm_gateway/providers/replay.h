@@ -12,6 +12,7 @@ class ReplayProvider : public Provider {
  public:
   AttemptOutcome Attempt(const ProviderCall& call) override;
   bool Metered() const override { return false; }
+  bool ComputesLocally() const override { return true; }
 };
 
 }  // namespace uavfarm::gateway
