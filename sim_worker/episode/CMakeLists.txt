@@ -12,10 +12,11 @@ add_custom_command(
   COMMENT "Embedding the default prompt pack")
 
 add_library(uavfarm_episode
+  cpu_slots.cc
   methods.cc)
 uavfarm_target(uavfarm_episode)
 target_link_libraries(uavfarm_episode PUBLIC uavfarm_protos absl::status absl::statusor
-  absl::strings)
+  absl::strings absl::synchronization)
 
 # The loop itself (prompt packs, gateway client, flights, policies, runner). Kept apart from
 # uavfarm_episode so that the coordinator, which only needs the method rules, does not link the

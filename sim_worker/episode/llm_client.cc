@@ -12,6 +12,7 @@
 #include "grpcpp/create_channel.h"
 #include "grpcpp/security/credentials.h"
 #include "grpcpp/support/channel_arguments.h"
+#include "sim_worker/episode/cpu_slots.h"
 
 namespace uavfarm::episode {
 namespace {
@@ -60,8 +61,17 @@ absl::StatusOr<v1::CompleteResponse> LlmClient::Complete(
   double backoff = options_.initial_backoff_s;
   for (int attempt = 1;; ++attempt) {
     if (cancelled.load()) return absl::CancelledError("episode cancelled");
-    absl::StatusOr<v1::CompleteResponse> response = CallOnce(request);
-    if (response.ok()) return response;
+    absl::StatusOr<v1::CompleteResponse> response;
+    if (options_.computes_locally && options_.computes_locally(request)) {
+      response = CallOnce(request);
+    } else {
+      CpuSlots::Yield waiting_on_the_llm;
+      response = CallOnce(request);
+    }
+    if (response.ok()) {
+      if (options_.on_response) options_.on_response(request, *response);
+      return response;
+    }
     const absl::Status& status = response.status();
     if (!GatewayUnreachable(status.code())) {
       return absl::Status(status.code(), absl::StrCat("gateway: ", status.message()));

@@ -7,6 +7,9 @@
 // at once with its gRPC code mapped to the absl code (RESOURCE_EXHAUSTED for an exhausted
 // budget, FAILED_PRECONDITION for a replay miss, NOT_FOUND for an unknown profile, ...).
 // CANCELLED is returned as soon as `cancelled` turns true, also during a backoff wait.
+// While a call is out, the calling thread's CPU slot (cpu_slots.h) is given back, so a thread
+// waiting on the LLM does not keep another episode off a core (unless the call computes on
+// this CPU, `computes_locally`).
 // Thread-safe; one client may serve many episodes at once.
 #ifndef UAVFARM_SIM_WORKER_EPISODE_LLM_CLIENT_H_
 #define UAVFARM_SIM_WORKER_EPISODE_LLM_CLIENT_H_
@@ -30,6 +33,12 @@ struct LlmClientOptions {
   double rpc_timeout_s = 900;       // Deadline of one Complete RPC (the gateway's own queueing
                                     // and retries happen inside it).
   std::string bearer_token;         // Sent as "authorization: Bearer ..." when non-empty.
+  // Called after every successful call (the worker sizes its episodes in flight by the
+  // gateway's queueing, CompleteResponse.queued_s). Must be thread-safe and quick.
+  std::function<void(const v1::CompleteRequest&, const v1::CompleteResponse&)> on_response;
+  // Whether a call is answered on this thread's CPU (an in-process synthetic model): such a
+  // call keeps the thread's CPU slot, since it computes rather than waits. Unset = never.
+  std::function<bool(const v1::CompleteRequest&)> computes_locally;
 };
 
 // A gateway in this very process, called without RPC: the request, and the deadline an RPC

@@ -7,7 +7,7 @@ uavfarm_target(uavfarm_rpc)
 target_link_libraries(uavfarm_rpc PUBLIC gRPC::grpc++ gRPC::grpc++_reflection absl::status
   absl::statusor absl::strings absl::time absl::flags absl::flags_reflection)
 
-add_library(uavfarm_worker pull_loop.cc)
+add_library(uavfarm_worker in_flight_window.cc pull_loop.cc)
 uavfarm_target(uavfarm_worker)
 target_link_libraries(uavfarm_worker PUBLIC uavfarm_protos uavfarm_episode gRPC::grpc++
   absl::synchronization absl::time)

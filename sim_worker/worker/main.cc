@@ -1,8 +1,10 @@
 // `uavfarm-worker`: leases episodes from the coordinator and runs them; serves SimWorker.Execute.
 //
 // Every flag can also be set from the environment as UAVFARM_<FLAG> (UAVFARM_COORDINATOR,
-// UAVFARM_SLOTS, ...); the command line wins. One bearer token (--auth_token_file) is sent to
-// both the coordinator and the gateway and, with --listen, required of Execute callers.
+// UAVFARM_SLOTS, ...); the command line wins. Episodes in flight grow while the gateway admits
+// their calls at once (up to --slots) and compute on --cpus slots, so a worker waiting on a
+// slow model still keeps the model busy. One bearer token (--auth_token_file) is sent to both
+// the coordinator and the gateway and, with --listen, required of Execute callers.
 // SIGTERM/SIGINT: stop leasing, finish and report the episodes in progress (for at most
 // --drain_timeout seconds; then they are cancelled and their leases left to expire, so another
 // worker redoes them), then exit.
@@ -25,6 +27,7 @@
 #include "sim_worker/episode/closed_loop.h"
 #include "sim_worker/worker/env_flags.h"
 #include "sim_worker/worker/execute_service.h"
+#include "sim_worker/worker/in_flight_window.h"
 #include "sim_worker/worker/pull_loop.h"
 #include "sim_worker/worker/rpc_security.h"
 #include "sim_worker/worker/rpc_server.h"
@@ -32,7 +35,10 @@
 ABSL_FLAG(std::string, coordinator, "127.0.0.1:7411", "Coordinator address (host:port)");
 ABSL_FLAG(std::string, gateway, "127.0.0.1:7412", "LLM gateway gRPC address (host:port)");
 ABSL_FLAG(std::string, worker_id, "", "Worker name (default: hostname-pid)");
-ABSL_FLAG(int, slots, 1, "Episodes run at once (one pull loop each)");
+ABSL_FLAG(int, slots, 0,
+          "Most episodes in flight at once (0 = as many as the gateway admits, up to 1024); "
+          "episodes waiting on the LLM use no CPU");
+ABSL_FLAG(int, cpus, 0, "Episodes computing at once (0 = one per core)");
 ABSL_FLAG(std::string, listen, "", "Serve SimWorker.Execute here (host:port); empty = no");
 ABSL_FLAG(std::string, health_listen, "",
           "Plaintext host:port serving only gRPC health checking (for kubelet/Docker probes)");
@@ -149,40 +155,42 @@ int main(int argc, char** argv) {
   auto coordinator =
       uavfarm::worker::MakeChannel(absl::GetFlag(FLAGS_coordinator), client, coordinator_args);
   if (!coordinator.ok()) return Fail(coordinator.status());
+  // Episodes in flight follow what the gateway admits; they compute on one CPU slot per core.
+  auto cpu = std::make_shared<uavfarm::episode::CpuSlots>(absl::GetFlag(FLAGS_cpus));
+  const int max_in_flight = absl::GetFlag(FLAGS_slots) > 0
+                                ? absl::GetFlag(FLAGS_slots)
+                                : uavfarm::worker::InFlightWindow::kDefaultMax;
+  auto window = std::make_shared<uavfarm::worker::InFlightWindow>(
+      std::min(cpu->slots(), max_in_flight), max_in_flight);
   uavfarm::episode::RunnerOptions runner_options;
   runner_options.worker_id = worker_id;
+  runner_options.llm.on_response = uavfarm::worker::WindowObserver(window, cpu);
   std::unique_ptr<uavfarm::episode::EpisodeRunner> runner =
       uavfarm::episode::MakeClosedLoopRunner(*gateway, runner_options);
 
-  const int slots = std::max(1, absl::GetFlag(FLAGS_slots));
-  std::vector<std::unique_ptr<uavfarm::worker::PullLoop>> loops;
-  std::vector<std::thread> threads;
-  for (int i = 0; i < slots; ++i) {
-    uavfarm::worker::PullLoopOptions options;
-    options.worker_id = slots == 1 ? worker_id : absl::StrCat(worker_id, "/", i);
-    options.heartbeat_s = absl::GetFlag(FLAGS_heartbeat);
-    options.rpc_timeout_s = absl::GetFlag(FLAGS_rpc_timeout);
-    options.max_backoff_s = absl::GetFlag(FLAGS_max_backoff);
-    options.exit_when_idle = absl::GetFlag(FLAGS_exit_when_idle);
-    options.coordinator_name = absl::GetFlag(FLAGS_coordinator);
-    options.log_episodes = absl::GetFlag(FLAGS_log_episodes);
-    loops.push_back(std::make_unique<uavfarm::worker::PullLoop>(*coordinator, runner.get(), options));
-  }
-  // The loops ending by themselves (--exit_when_idle) wakes the signal wait with SIGTERM.
-  std::atomic<int> running{slots};
+  uavfarm::worker::PullLoopOptions options;
+  options.worker_id = worker_id;
+  options.heartbeat_s = absl::GetFlag(FLAGS_heartbeat);
+  options.rpc_timeout_s = absl::GetFlag(FLAGS_rpc_timeout);
+  options.max_backoff_s = absl::GetFlag(FLAGS_max_backoff);
+  options.exit_when_idle = absl::GetFlag(FLAGS_exit_when_idle);
+  options.coordinator_name = absl::GetFlag(FLAGS_coordinator);
+  options.log_episodes = absl::GetFlag(FLAGS_log_episodes);
+  options.cpu = cpu;
+  options.window = window;
+  uavfarm::worker::PullLoop loop(*coordinator, runner.get(), options);
+  // The loop ending by itself (--exit_when_idle) wakes the signal wait with SIGTERM.
   std::atomic<bool> finished_alone{false};
-  for (auto& loop : loops) {
-    threads.emplace_back([&, l = loop.get()] {
-      l->Run();
-      if (--running == 0) {
-        finished_alone = true;
-        kill(getpid(), SIGTERM);
-      }
-    });
-  }
+  std::thread loop_thread([&] {
+    loop.Run();
+    finished_alone = true;
+    kill(getpid(), SIGTERM);
+  });
   std::fprintf(stderr,
-               "uavfarm-worker %s: %d slot(s), coordinator %s, gateway %s (%s, %s)%s%s%s%s\n",
-               worker_id.c_str(), slots, absl::GetFlag(FLAGS_coordinator).c_str(),
+               "uavfarm-worker %s: up to %d episodes in flight on %d CPU slot(s), coordinator "
+               "%s, gateway %s (%s, %s)%s%s%s%s\n",
+               worker_id.c_str(), max_in_flight, cpu->slots(),
+               absl::GetFlag(FLAGS_coordinator).c_str(),
                absl::GetFlag(FLAGS_gateway).c_str(),
                uavfarm::worker::TlsEnabled(client) ? "tls" : "plaintext",
                token->empty() ? "no token" : "bearer token",
@@ -197,7 +205,7 @@ int main(int argc, char** argv) {
                  worker_id.c_str(), received);
   }
   if (server) server->SetServing(false);
-  for (auto& loop : loops) loop->Stop(/*drain=*/true);
+  loop.Stop(/*drain=*/true);
   const double drain_timeout = absl::GetFlag(FLAGS_drain_timeout);
   if (drain_timeout > 0) {
     absl::Notification drained;
@@ -207,17 +215,16 @@ int main(int argc, char** argv) {
                    "uavfarm-worker %s: drain timeout %gs: cancelling episodes in progress "
                    "(their leases expire and are redone elsewhere)\n",
                    worker_id.c_str(), drain_timeout);
-      for (auto& loop : loops) loop->Stop(/*drain=*/false);
+      loop.Stop(/*drain=*/false);
     });
-    for (std::thread& t : threads) t.join();
+    loop_thread.join();
     drained.Notify();
     watchdog.join();
   } else {
-    for (std::thread& t : threads) t.join();
+    loop_thread.join();
   }
   if (server) server->Shutdown(2);
-  int reported = 0;
-  for (auto& loop : loops) reported += loop->episodes_reported();
+  const int reported = loop.episodes_reported();
   std::fprintf(stderr, "uavfarm-worker %s: stopped after %d episodes\n", worker_id.c_str(),
                reported);
   return 0;

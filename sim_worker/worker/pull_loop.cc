@@ -7,8 +7,8 @@
 #include <random>
 
 #include "absl/time/clock.h"
-#include "grpcpp/channel.h"
 #include "absl/time/time.h"
+#include "grpcpp/channel.h"
 
 namespace uavfarm::worker {
 namespace {
@@ -82,6 +82,11 @@ PullLoop::PullLoop(std::shared_ptr<grpc::Channel> coordinator, episode::EpisodeR
 PullLoop::PullLoop(std::shared_ptr<CoordinatorLink> coordinator, episode::EpisodeRunner* runner,
                    PullLoopOptions options)
     : coordinator_(std::move(coordinator)), runner_(runner), options_(std::move(options)) {
+  if (!options_.cpu) options_.cpu = std::make_shared<episode::CpuSlots>(0);
+  if (!options_.window) {
+    options_.window =
+        std::make_shared<InFlightWindow>(options_.cpu->slots(), options_.cpu->slots());
+  }
   heartbeat_ = std::thread([this] { HeartbeatLoop(); });
 }
 
@@ -94,10 +99,15 @@ PullLoop::~PullLoop() {
 void PullLoop::Stop(bool drain) {
   drain_ = drain;
   stop_ = true;
+  absl::MutexLock lock(&mu_);  // Also wakes Run()'s waits, which read stop_.
   if (!drain) {
-    absl::MutexLock lock(&mu_);
-    if (current_cancel_) *current_cancel_ = true;
+    for (auto& [id, running] : running_) *running.cancel = true;
   }
+}
+
+int PullLoop::peak_in_flight() {
+  absl::MutexLock lock(&mu_);
+  return peak_in_flight_;
 }
 
 void PullLoop::Backoff(int* failures) {
@@ -133,23 +143,29 @@ void PullLoop::NoteRpc(const char* method, const grpc::Status& status) {
 }
 
 void PullLoop::HeartbeatLoop() {
+  // A heartbeat names every lease held; long lists go in parts so no message grows unbounded.
+  constexpr int kLeasesPerHeartbeat = 256;
   while (!heartbeat_stop_.WaitForNotificationWithTimeout(absl::Seconds(options_.heartbeat_s))) {
-    std::string lease;
-    std::shared_ptr<std::atomic<bool>> cancel;
+    std::vector<std::pair<std::string, std::shared_ptr<std::atomic<bool>>>> leases;
     {
       absl::MutexLock lock(&mu_);
-      lease = current_lease_;
-      cancel = current_cancel_;
+      for (const auto& [id, running] : running_) leases.emplace_back(id, running.cancel);
     }
-    if (lease.empty()) continue;
-    v1::HeartbeatRequest req;
-    req.set_worker_id(options_.worker_id);
-    req.add_lease_ids(lease);
-    v1::HeartbeatResponse resp;
-    grpc::Status status = coordinator_->Heartbeat(req, &resp, options_.rpc_timeout_s);
-    NoteRpc("Heartbeat", status);
-    if (!status.ok()) continue;  // Retried next period.
-    if (resp.expired_lease_ids_size() > 0 && cancel) *cancel = true;
+    for (size_t first = 0; first < leases.size(); first += kLeasesPerHeartbeat) {
+      v1::HeartbeatRequest req;
+      req.set_worker_id(options_.worker_id);
+      const size_t end = std::min(leases.size(), first + kLeasesPerHeartbeat);
+      for (size_t i = first; i < end; ++i) req.add_lease_ids(leases[i].first);
+      v1::HeartbeatResponse resp;
+      grpc::Status status = coordinator_->Heartbeat(req, &resp, options_.rpc_timeout_s);
+      NoteRpc("Heartbeat", status);
+      if (!status.ok()) break;  // Retried next period.
+      for (const std::string& lost : resp.expired_lease_ids()) {
+        for (size_t i = first; i < end; ++i) {
+          if (leases[i].first == lost) *leases[i].second = true;
+        }
+      }
+    }
   }
 }
 
@@ -182,12 +198,107 @@ bool PullLoop::Report(const std::string& lease_id, const v1::EpisodeResult& resu
   }
 }
 
+void PullLoop::RunEpisode(const v1::Lease& lease, std::atomic<bool>* cancel) {
+  if (options_.log_episodes) {
+    std::fprintf(stderr, "worker %s: leased episode %s (lease %s)\n", options_.worker_id.c_str(),
+                 lease.episode().episode_id().c_str(), lease.lease_id().c_str());
+  }
+  absl::StatusOr<v1::EpisodeResult> result = absl::CancelledError("episode cancelled");
+  {
+    episode::CpuSlots::Hold computing(options_.cpu.get());
+    if (!*cancel) result = runner_->Run(lease.episode(), *cancel);
+  }
+  v1::EpisodeResult report;
+  if (result.ok()) {
+    report = *std::move(result);
+    report.set_status(v1::EPISODE_DONE);
+  } else {
+    report.set_status(v1::EPISODE_FAILED);
+    report.set_failure_reason(std::string(result.status().message()));
+  }
+  report.set_episode_id(lease.episode().episode_id());
+  report.set_sweep_id(lease.episode().sweep_id());
+  report.set_worker_id(options_.worker_id);
+  // A cancelled run stopped early: its result is partial, so the lease is left to expire and
+  // the episode is redone elsewhere.
+  if (!*cancel && Report(lease.lease_id(), report)) ++reported_;
+}
+
+void PullLoop::EpisodeThread() {
+  while (true) {
+    Running running;
+    {
+      absl::MutexLock lock(&mu_);
+      ++idle_threads_;
+      mu_.Await(absl::Condition(
+          +[](PullLoop* l) ABSL_EXCLUSIVE_LOCKS_REQUIRED(l->mu_) {
+            return !l->pending_.empty() || l->closing_;
+          },
+          this));
+      --idle_threads_;
+      if (pending_.empty()) return;
+      running = running_.at(pending_.front());
+      pending_.pop_front();
+    }
+    RunEpisode(running.lease, running.cancel.get());
+    absl::MutexLock lock(&mu_);
+    running_.erase(running.lease.lease_id());
+    ++finished_;
+  }
+}
+
+void PullLoop::Dispatch(const v1::LeaseEpisodesResponse& leases) {
+  int start = 0;
+  {
+    absl::MutexLock lock(&mu_);
+    for (const v1::Lease& lease : leases.leases()) {
+      running_[lease.lease_id()] = Running{lease, std::make_shared<std::atomic<bool>>(false)};
+      pending_.push_back(lease.lease_id());
+    }
+    peak_in_flight_ = std::max(peak_in_flight_, static_cast<int>(running_.size()));
+    start = std::max(0, static_cast<int>(pending_.size()) - idle_threads_);
+  }
+  for (int i = 0; i < start; ++i) threads_.emplace_back([this] { EpisodeThread(); });
+}
+
+void PullLoop::Close() {
+  {
+    absl::MutexLock lock(&mu_);
+    closing_ = true;
+    if (!drain_) {
+      // Leases not started yet are simply let go: they expire and are redone elsewhere.
+      for (const std::string& id : pending_) running_.erase(id);
+      pending_.clear();
+      for (auto& [id, running] : running_) *running.cancel = true;
+    }
+  }
+  for (std::thread& t : threads_) t.join();
+  threads_.clear();
+  absl::MutexLock lock(&mu_);
+  closing_ = false;
+  running_.clear();
+}
+
 void PullLoop::Run() {
   int failures = 0;
   while (!stop_) {
+    int room = 0;
+    {
+      // Lease when the window has room; the window grows without telling, so look again now
+      // and then.
+      absl::MutexLock lock(&mu_);
+      auto has_room = [this]() ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_) {
+        return stop_ || static_cast<int>(running_.size()) < options_.window->target();
+      };
+      while (!has_room()) {
+        mu_.AwaitWithTimeout(absl::Condition(&has_room), absl::Milliseconds(50));
+      }
+      room = options_.window->target() - static_cast<int>(running_.size());
+    }
+    if (stop_) break;
     v1::LeaseEpisodesRequest req;
     req.set_worker_id(options_.worker_id);
-    req.set_max_episodes(1);
+    req.set_max_episodes(std::clamp(room, 1, 64));
     v1::LeaseEpisodesResponse resp;
     grpc::Status s = coordinator_->LeaseEpisodes(req, &resp, options_.rpc_timeout_s);
     NoteRpc("LeaseEpisodes", s);
@@ -196,44 +307,21 @@ void PullLoop::Run() {
       continue;
     }
     failures = 0;
-    if (resp.leases().empty()) {
-      if (options_.exit_when_idle) return;
-      absl::SleepFor(absl::Seconds(options_.idle_poll_s));
+    if (!resp.leases().empty()) {
+      Dispatch(resp);
       continue;
     }
-    for (const v1::Lease& lease : resp.leases()) {
-      auto cancel = std::make_shared<std::atomic<bool>>(false);
-      {
-        absl::MutexLock lock(&mu_);
-        current_lease_ = lease.lease_id();
-        current_cancel_ = cancel;
-      }
-      if (options_.log_episodes) {
-        std::fprintf(stderr, "worker %s: leased episode %s (lease %s)\n",
-                     options_.worker_id.c_str(), lease.episode().episode_id().c_str(),
-                     lease.lease_id().c_str());
-      }
-      absl::StatusOr<v1::EpisodeResult> result = runner_->Run(lease.episode(), *cancel);
-      v1::EpisodeResult report;
-      if (result.ok()) {
-        report = *std::move(result);
-        report.set_status(v1::EPISODE_DONE);
-      } else {
-        report.set_status(v1::EPISODE_FAILED);
-        report.set_failure_reason(std::string(result.status().message()));
-      }
-      report.set_episode_id(lease.episode().episode_id());
-      report.set_sweep_id(lease.episode().sweep_id());
-      report.set_worker_id(options_.worker_id);
-      // A cancelled run stopped early: its result is partial, so the lease is left to expire
-      // and the episode is redone elsewhere.
-      if (!*cancel && Report(lease.lease_id(), report)) ++reported_;
-      absl::MutexLock lock(&mu_);
-      current_lease_.clear();
-      current_cancel_.reset();
-    }
-    if (drain_) return;
+    // No work now: wait a poll period, or less when one of ours ends (a failed attempt may be
+    // handed out again, and an idle loop that runs nothing may be done).
+    absl::MutexLock lock(&mu_);
+    if (options_.exit_when_idle && running_.empty()) break;
+    const int64_t seen = finished_;
+    auto changed = [this, seen]() ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_) {
+      return stop_ || finished_ != seen;
+    };
+    mu_.AwaitWithTimeout(absl::Condition(&changed), absl::Seconds(options_.idle_poll_s));
   }
+  Close();
 }
 
 }  // namespace uavfarm::worker

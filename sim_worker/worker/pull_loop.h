@@ -1,23 +1,32 @@
 // A simulation worker's pull loop: lease episodes from the coordinator, run them, report.
 //
-// The loop owns no durable state: every result is reported (and re-sent until the coordinator
-// acknowledges it or the lease is known lost), leases are kept alive by heartbeats from a
-// second thread, and a lost lease cancels its episode. When the coordinator is unreachable the
-// loop backs off exponentially (capped) and tries again, so a coordinator restart costs time,
-// never results. Stop() returns promptly; an episode in progress is cancelled and its lease
-// left to expire (or, with `drain`, finished and reported first). A refused or failing
-// coordinator call is logged once per change of its status code, naming the coordinator.
+// The loop keeps many episodes in flight — as many as its InFlightWindow allows, which grows
+// while the LLM gateway admits calls at once (in_flight_window.h) — each on a thread of its
+// own, while CpuSlots (one per core) bound how many of them compute at a time; an episode
+// waiting on the LLM gives its slot up. The loop owns no durable state: every result is
+// reported (and re-sent until the coordinator acknowledges it or the lease is known lost),
+// leases are kept alive by heartbeats from a second thread, and a lost lease cancels its
+// episode. When the coordinator is unreachable the loop backs off exponentially (capped) and
+// tries again, so a coordinator restart costs time, never results. Stop() returns promptly;
+// episodes in progress are cancelled and their leases left to expire (or, with `drain`,
+// finished and reported first). A refused or failing coordinator call is logged once per
+// change of its status code, naming the coordinator.
 #ifndef UAVFARM_SIM_WORKER_WORKER_PULL_LOOP_H_
 #define UAVFARM_SIM_WORKER_WORKER_PULL_LOOP_H_
 
 #include <atomic>
+#include <deque>
+#include <map>
 #include <memory>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "absl/synchronization/mutex.h"
 #include "absl/synchronization/notification.h"
+#include "sim_worker/episode/cpu_slots.h"
 #include "sim_worker/episode/runner.h"
+#include "sim_worker/worker/in_flight_window.h"
 #include "grpcpp/channel.h"
 #include "uavfarm/v1/farm.grpc.pb.h"
 
@@ -49,6 +58,11 @@ struct PullLoopOptions {
   bool exit_when_idle = false;    // Return from Run() once no sweep has work (embedded runs).
   std::string coordinator_name;   // Coordinator address, for log lines only.
   bool log_episodes = false;      // Log each lease taken and each report sent.
+  // Bound how many episodes compute at once; null = one slot per core. Share them with the
+  // runner's LlmClient (it yields the slot during calls through the thread's Hold).
+  std::shared_ptr<episode::CpuSlots> cpu;
+  // Episodes in flight; null = a fixed window of as many as there are CPU slots.
+  std::shared_ptr<InFlightWindow> window;
 };
 
 class PullLoop {
@@ -59,19 +73,34 @@ class PullLoop {
            PullLoopOptions options);
   ~PullLoop();
 
-  // Runs until Stop() (or, with exit_when_idle, until the coordinator has no work).
+  // Runs until Stop() (or, with exit_when_idle, until the coordinator has no work and no
+  // episode of this loop is in flight). May be called again after it returned.
   void Run();
-  // Asks Run() to return; with `drain` the current episode is finished and reported first.
+  // Asks Run() to return; with `drain` the episodes in flight are finished and reported first.
   void Stop(bool drain = false);
 
   int episodes_reported() const { return reported_; }
+  // Most episodes that were in flight at once so far.
+  int peak_in_flight();
 
  private:
+  struct Running {
+    v1::Lease lease;
+    std::shared_ptr<std::atomic<bool>> cancel;
+  };
+
   void HeartbeatLoop();
+  // Runs leases handed to it until Run() ends.
+  void EpisodeThread();
+  void RunEpisode(const v1::Lease& lease, std::atomic<bool>* cancel);
   bool Report(const std::string& lease_id, const v1::EpisodeResult& result);
   void Backoff(int* failures);
   // Logs `status` of `method` when its code differs from the last one logged.
   void NoteRpc(const char* method, const grpc::Status& status);
+  // Hands `leases` to episode threads, starting threads where none is idle.
+  void Dispatch(const v1::LeaseEpisodesResponse& leases);
+  // Ends Run(): cancels (or, draining, finishes) what is in flight and joins the threads.
+  void Close();
 
   std::shared_ptr<CoordinatorLink> coordinator_;
   episode::EpisodeRunner* runner_;
@@ -81,9 +110,17 @@ class PullLoop {
   std::atomic<int> reported_{0};
   absl::Mutex log_mu_;
   grpc::StatusCode last_logged_ ABSL_GUARDED_BY(log_mu_) = grpc::StatusCode::OK;
+
   absl::Mutex mu_;
-  std::string current_lease_ ABSL_GUARDED_BY(mu_);
-  std::shared_ptr<std::atomic<bool>> current_cancel_ ABSL_GUARDED_BY(mu_);
+  // Leased and not yet reported (or given up), by lease id.
+  std::map<std::string, Running> running_ ABSL_GUARDED_BY(mu_);
+  std::deque<std::string> pending_ ABSL_GUARDED_BY(mu_);  // Leased, no thread yet.
+  int idle_threads_ ABSL_GUARDED_BY(mu_) = 0;
+  int64_t finished_ ABSL_GUARDED_BY(mu_) = 0;  // Episodes ended, for waits on "one ended".
+  int peak_in_flight_ ABSL_GUARDED_BY(mu_) = 0;
+  bool closing_ ABSL_GUARDED_BY(mu_) = false;   // Idle threads exit.
+  std::vector<std::thread> threads_;            // Touched by Run()'s thread only.
+
   absl::Notification heartbeat_stop_;
   std::thread heartbeat_;
 };

@@ -1,6 +1,6 @@
 uavfarm_test(coordinator_test
   SOURCES spec_test.cc planner_test.cc journal_test.cc farm_test.cc report_test.cc
-  LIBS uavfarm_coordinator uavfarm_worker)
+  LIBS uavfarm_coordinator uavfarm_worker uavfarm_episode_loop)
 
 uavfarm_test(run_dir_test
   SOURCES run_dir_test.cc

@@ -12,6 +12,7 @@
 #include "gmock/gmock.h"
 #include "grpcpp/create_channel.h"
 #include "gtest/gtest.h"
+#include "sim_worker/episode/llm_client.h"
 #include "sim_worker/worker/pull_loop.h"
 
 namespace uavfarm::coordinator {
@@ -341,6 +342,106 @@ TEST(FarmTest, RestartedCoordinatorResumesFromItsJournal) {
   t.join();
   EXPECT_EQ(farm.server->journal()->Counts(sweep_id)->done, 10);
   EXPECT_EQ(farm.server->journal()->GetSweep(sweep_id)->state, v1::SWEEP_DONE);
+}
+
+// An episode as a real model makes it: a little computing, then a wait on the LLM, three
+// times. The "gateway" answers after 100 ms and reports `queued_s` of limiter wait.
+class LlmWaitingRunner : public episode::EpisodeRunner {
+ public:
+  LlmWaitingRunner(double queued_s, std::shared_ptr<episode::CpuSlots> cpu,
+                   std::shared_ptr<worker::InFlightWindow> window)
+      : llm_(
+            [queued_s](const v1::CompleteRequest&, absl::Time) {
+              absl::SleepFor(absl::Milliseconds(100));
+              v1::CompleteResponse response;
+              response.set_queued_s(queued_s);
+              return absl::StatusOr<v1::CompleteResponse>(response);
+            },
+            Observed(std::move(cpu), std::move(window))) {}
+
+  absl::StatusOr<v1::EpisodeResult> Run(const v1::EpisodeSpec& e,
+                                        const std::atomic<bool>& cancelled) override {
+    v1::CompleteRequest request;
+    request.set_profile("p");
+    for (int call = 0; call < 3; ++call) {
+      Compute();
+      absl::StatusOr<v1::CompleteResponse> r = llm_.Complete(request, cancelled);
+      if (!r.ok()) return r.status();
+    }
+    Compute();
+    v1::EpisodeResult result;
+    result.add_caps()->set_cap(e.iteration_cap());
+    return result;
+  }
+  std::atomic<int> peak_computing{0};
+
+ private:
+  static episode::LlmClientOptions Observed(std::shared_ptr<episode::CpuSlots> cpu,
+                                            std::shared_ptr<worker::InFlightWindow> window) {
+    episode::LlmClientOptions o;
+    o.on_response = worker::WindowObserver(std::move(window), std::move(cpu));
+    return o;
+  }
+  void Compute() {
+    const int now = ++computing_;
+    int seen = peak_computing.load();
+    while (now > seen && !peak_computing.compare_exchange_weak(seen, now)) {
+    }
+    absl::SleepFor(absl::Milliseconds(2));
+    --computing_;
+  }
+  episode::LlmClient llm_;
+  std::atomic<int> computing_{0};
+};
+
+// Runs SmallSpec(6) (60 episodes) on one pull loop with two CPU slots; returns its peak of
+// episodes in flight and, through `runner`, the peak computing at once.
+int PeakInFlight(double queued_s, int* peak_computing) {
+  Farm farm(CoordinatorOptions{});
+  const std::string sweep = farm.Submit(SmallSpec(6)).sweep_id();
+  auto cpu = std::make_shared<episode::CpuSlots>(2);
+  auto window = std::make_shared<worker::InFlightWindow>(2, 64);
+  LlmWaitingRunner runner(queued_s, cpu, window);
+  worker::PullLoopOptions o = WorkerOptions("w");
+  o.exit_when_idle = true;
+  o.cpu = cpu;
+  o.window = window;
+  worker::PullLoop loop(farm.channel, &runner, o);
+  loop.Run();
+  EXPECT_EQ(farm.server->journal()->Counts(sweep)->done, 60);
+  EXPECT_EQ(loop.episodes_reported(), 60);
+  *peak_computing = runner.peak_computing;
+  return loop.peak_in_flight();
+}
+
+TEST(FarmTest, EpisodesWaitingOnTheLlmDoNotHoldTheCpuAndMoreAreLeased) {
+  int peak_computing = 0;
+  const int peak = PeakInFlight(/*queued_s=*/0, &peak_computing);
+  // Every call is admitted at once and the cores idle while episodes wait: the window grows
+  // well past the two CPU slots, while never more than two episodes compute at a time.
+  EXPECT_GE(peak, 10);
+  EXPECT_LE(peak_computing, 2);
+}
+
+TEST(FarmTest, EpisodesInFlightStayAtTheCpuSlotsWhileTheGatewayQueuesCalls) {
+  int peak_computing = 0;
+  EXPECT_EQ(PeakInFlight(/*queued_s=*/0.5, &peak_computing), 2);
+  EXPECT_LE(peak_computing, 2);
+}
+
+TEST(FarmTest, StoppingALoopCancelsEveryEpisodeInFlight) {
+  Farm farm(CoordinatorOptions{});
+  farm.Submit(SmallSpec(6));
+  SeedRunner runner(absl::Seconds(60));
+  worker::PullLoopOptions o = WorkerOptions("w");
+  o.window = std::make_shared<worker::InFlightWindow>(8, 8);
+  worker::PullLoop loop(farm.channel, &runner, o);
+  std::thread t([&] { loop.Run(); });
+  while (loop.peak_in_flight() < 8) absl::SleepFor(absl::Milliseconds(5));
+  loop.Stop();
+  t.join();  // Returns although each episode would take a minute.
+  EXPECT_EQ(runner.runs, 0);
+  EXPECT_EQ(loop.episodes_reported(), 0);
 }
 
 }  // namespace

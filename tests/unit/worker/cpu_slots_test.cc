@@ -1,0 +1,85 @@
+#include "sim_worker/episode/cpu_slots.h"
+
+#include <algorithm>
+#include <atomic>
+#include <thread>
+#include <vector>
+
+#include "absl/time/clock.h"
+#include "absl/time/time.h"
+#include "gtest/gtest.h"
+
+namespace uavfarm::episode {
+namespace {
+
+TEST(CpuSlotsTest, NoMoreThreadsComputeThanThereAreSlots) {
+  CpuSlots slots(2);
+  std::atomic<int> computing{0}, peak{0};
+  std::vector<std::thread> threads;
+  for (int i = 0; i < 8; ++i) {
+    threads.emplace_back([&] {
+      CpuSlots::Hold hold(&slots);
+      const int now = ++computing;
+      int seen = peak.load();
+      while (now > seen && !peak.compare_exchange_weak(seen, now)) {
+      }
+      absl::SleepFor(absl::Milliseconds(20));
+      --computing;
+    });
+  }
+  for (std::thread& t : threads) t.join();
+  EXPECT_EQ(peak.load(), 2);
+  EXPECT_TRUE(slots.HasRoom());
+}
+
+TEST(CpuSlotsTest, AYieldingThreadLetsAnotherCompute) {
+  CpuSlots slots(1);
+  std::atomic<bool> other_ran{false};
+  {
+    CpuSlots::Hold hold(&slots);
+    EXPECT_FALSE(slots.HasRoom());
+    std::thread other([&] {
+      CpuSlots::Hold inner(&slots);
+      other_ran = true;
+    });
+    {
+      // While this thread waits (as on the LLM), the other one gets the only slot.
+      CpuSlots::Yield waiting;
+      other.join();
+    }
+    EXPECT_TRUE(other_ran);
+    EXPECT_FALSE(slots.HasRoom()) << "the slot is taken back after the wait";
+  }
+  EXPECT_TRUE(slots.HasRoom());
+}
+
+TEST(CpuSlotsTest, YieldWithoutASlotAndHoldOfNoSlotsDoNothing) {
+  CpuSlots slots(1);
+  {
+    CpuSlots::Yield nothing_held;  // e.g. eval-accuracy's calls, outside any episode.
+    EXPECT_TRUE(slots.HasRoom());
+  }
+  CpuSlots::Hold unlimited(nullptr);
+  EXPECT_TRUE(slots.HasRoom());
+}
+
+TEST(CpuSlotsTest, ZeroMeansOnePerCore) {
+  EXPECT_EQ(CpuSlots(0).slots(),
+            std::max(1, static_cast<int>(std::thread::hardware_concurrency())));
+  EXPECT_EQ(CpuSlots(3).slots(), 3);
+}
+
+TEST(CpuSlotsTest, WaitersAreCountedAndLeaveNoRoom) {
+  CpuSlots slots(1);
+  auto hold = std::make_unique<CpuSlots::Hold>(&slots);
+  std::thread waiter([&] { CpuSlots::Hold h(&slots); });
+  while (slots.waiting() == 0) absl::SleepFor(absl::Milliseconds(1));
+  EXPECT_FALSE(slots.HasRoom());
+  hold.reset();
+  waiter.join();
+  EXPECT_EQ(slots.waiting(), 0);
+  EXPECT_TRUE(slots.HasRoom());
+}
+
+}  // namespace
+}  // namespace uavfarm::episode
