@@ -6,6 +6,7 @@ add_library(uavfarm_coordinator
   ids.cc
   journal.cc
   planner.cc
+  preflight.cc
   report.cc
   report_page.cc
   run_dir.cc

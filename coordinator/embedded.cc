@@ -11,6 +11,7 @@
 #include "coordinator/cli/progress.h"
 #include "coordinator/finisher.h"
 #include "coordinator/planner.h"
+#include "coordinator/preflight.h"
 #include "coordinator/run_dir.h"
 #include "coordinator/server.h"
 #include "grpcpp/create_channel.h"
@@ -111,6 +112,17 @@ absl::StatusOr<EmbeddedResult> RunEmbedded(const v1::SweepSpec& input,
   absl::StatusOr<std::unique_ptr<gateway::GatewayServer>> gateway =
       gateway::GatewayServer::Start(std::move(gw));
   if (!gateway.ok()) return gateway.status();
+  if (options.preflight) {
+    gateway::Gateway* core = &(*gateway)->gateway();
+    if (absl::Status s = PreflightProfiles(
+            spec,
+            [core](const std::string& profile) {
+              return core->CheckProfile(profile, absl::Now() + absl::Seconds(30));
+            });
+        !s.ok()) {
+      return s;
+    }
+  }
   std::vector<std::string> profiles;
   for (const v1::ModelProfile& p : (*gateway)->gateway().config().profiles()) {
     profiles.push_back(p.name());
@@ -138,27 +150,33 @@ absl::StatusOr<EmbeddedResult> RunEmbedded(const v1::SweepSpec& input,
     result.sweep_id = resp.sweep_id();
   }
 
-  const int workers = options.workers > 0
-                          ? options.workers
-                          : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  // One pull loop: episodes in flight sized by what the gateway admits, computing on one CPU
+  // slot per core (or --workers).
+  auto cpu = std::make_shared<episode::CpuSlots>(options.workers);
+  auto window = std::make_shared<worker::InFlightWindow>(
+      cpu->slots(), options.max_in_flight > 0 ? options.max_in_flight
+                                               : worker::InFlightWindow::kDefaultMax);
   episode::RunnerOptions ropts;
   ropts.worker_id = "embedded";
+  ropts.llm.on_response = worker::WindowObserver(window, cpu);
   gateway::Gateway* core = &(*gateway)->gateway();
+  // The synthetic model computes its replies on these cores: those calls keep their slot.
+  ropts.llm.computes_locally = [core](const v1::CompleteRequest& request) {
+    return core->ComputesLocally(request.profile());
+  };
   auto runner = std::make_unique<episode::ClosedLoopRunner>(
       [core](const v1::CompleteRequest& request, absl::Time deadline) {
         return core->Complete(request, deadline);
       },
       ropts);
   auto link = std::make_shared<InProcessCoordinatorLink>((*coordinator)->service());
-  std::vector<std::unique_ptr<worker::PullLoop>> loops;
-  std::vector<std::thread> threads;
-  for (int i = 0; i < workers; ++i) {
-    worker::PullLoopOptions wopts;
-    wopts.worker_id = absl::StrCat("w", i + 1);
-    wopts.idle_poll_s = 0.05;
-    loops.push_back(std::make_unique<worker::PullLoop>(link, runner.get(), wopts));
-  }
-  for (auto& loop : loops) threads.emplace_back([l = loop.get()] { l->Run(); });
+  worker::PullLoopOptions wopts;
+  wopts.worker_id = "embedded";
+  wopts.idle_poll_s = 0.05;
+  wopts.cpu = cpu;
+  wopts.window = window;
+  worker::PullLoop loop(link, runner.get(), wopts);
+  std::thread loop_thread([&loop] { loop.Run(); });
 
   // Follow the sweep to its end.
   {
@@ -175,8 +193,8 @@ absl::StatusOr<EmbeddedResult> RunEmbedded(const v1::SweepSpec& input,
     }
     grpc::Status s = stream->Finish();
     if (progress) progress->Finish(result.status);
-    for (auto& loop : loops) loop->Stop();
-    for (std::thread& t : threads) t.join();
+    loop.Stop();
+    loop_thread.join();
     if (!s.ok()) return absl::InternalError(absl::StrCat("watch: ", s.error_message()));
   }
 

@@ -25,10 +25,16 @@ struct EmbeddedOptions {
   // A run directory holding another spec's run is refused (coordinator/run_dir.h); with
   // `replace` its contents are deleted and the run starts afresh.
   bool replace = false;
-  int workers = 0;                // 0 = one per core.
+  int workers = 0;                // Episodes computing at once; 0 = one per core.
+  // Upper bound of episodes in flight. Within it the count follows what the gateway admits
+  // (sim_worker/worker/in_flight_window.h); 0 = InFlightWindow::kDefaultMax.
+  int max_in_flight = 0;
   // Gateway profiles. Empty = the synthetic provider under the profile name "synthetic",
   // which every role of the spec then uses.
   v1::GatewayConfig gateway;
+  // Before anything runs, check that every profile the spec uses can serve (Provider::Check);
+  // a failure ends the run with FAILED_PRECONDITION naming the profile and the cause.
+  bool preflight = true;
   double lease_ttl_s = 30;
   FILE* progress = stderr;        // Progress bar; nullptr = quiet.
 };

@@ -2,7 +2,9 @@
 
 #include <sqlite3.h>
 
+#include <algorithm>
 #include <map>
+#include <regex>
 #include <utility>
 
 #include "absl/strings/str_cat.h"
@@ -314,6 +316,28 @@ absl::StatusOr<std::vector<SweepRow>> Journal::ListSweeps() {
 absl::StatusOr<SweepCounts> Journal::Counts(const std::string& sweep_id) {
   absl::MutexLock lock(&mu_);
   return CountsLocked(sweep_id);
+}
+
+absl::StatusOr<std::vector<std::pair<std::string, int>>> Journal::FailureCounts(
+    const std::string& sweep_id) {
+  // The episode loop prefixes a failed call with where it happened; the cause is what a user
+  // needs to see counted, so that one missing key reads as one line, not one per task.
+  static const std::regex* const where =
+      new std::regex(R"(^(generator|evaluator) call of iteration [0-9]+ \(task [^)]*\): )");
+  std::map<std::string, int> counts;
+  {
+    absl::MutexLock lock(&mu_);
+    Stmt q(*statements_, "SELECT failure, COUNT(*) FROM episodes WHERE status=? AND sweep_id=? "
+                         "GROUP BY failure");
+    q.Bind(1, static_cast<int64_t>(kFailed)).Bind(2, sweep_id);
+    while (q.Step() == SQLITE_ROW) {
+      counts[std::regex_replace(q.Text(0), *where, "$1 call: ")] += static_cast<int>(q.Int(1));
+    }
+  }
+  std::vector<std::pair<std::string, int>> out(counts.begin(), counts.end());
+  std::stable_sort(out.begin(), out.end(),
+                   [](const auto& a, const auto& b) { return a.second > b.second; });
+  return out;
 }
 
 absl::StatusOr<SweepCounts> Journal::CountsLocked(const std::string& sweep_id) {

@@ -85,6 +85,12 @@ class Journal {
   absl::StatusOr<std::vector<SweepRow>> ListSweeps();
   absl::StatusOr<SweepCounts> Counts(const std::string& sweep_id);
 
+  // The sweep's episodes that failed on every attempt, grouped by failure reason with the
+  // episode's own coordinates taken out ("generator call of iteration 2 (task 7): X" counts as
+  // "generator call: X"), most frequent first.
+  absl::StatusOr<std::vector<std::pair<std::string, int>>> FailureCounts(
+      const std::string& sweep_id);
+
   // Hands out up to `max` episodes to `worker_id`: pending ones and ones whose lease expired
   // before `now` (an expired lease counts as a failed attempt; past max_attempts the episode is
   // recorded failed instead). Longest episodes first within a sweep; round-robin across running

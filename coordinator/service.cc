@@ -55,6 +55,16 @@ absl::StatusOr<v1::SweepStatus> CoordinatorService::Status(const std::string& sw
   s.set_done(counts->done);
   s.set_failed(counts->failed);
   s.set_running(counts->running);
+  if (counts->failed > 0) {
+    absl::StatusOr<std::vector<std::pair<std::string, int>>> failures =
+        journal_->FailureCounts(sweep_id);
+    if (!failures.ok()) return failures.status();
+    for (const auto& [reason, n] : *failures) {
+      v1::FailureCount* f = s.add_failures();
+      f->set_reason(reason);
+      f->set_episodes(n);
+    }
+  }
   const double now = options_.now();
   const double end = row->finished_at > 0 ? row->finished_at : now;
   s.set_elapsed_s(end - row->submitted_at);

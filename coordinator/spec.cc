@@ -220,4 +220,18 @@ absl::StatusOr<LoadedSweep> LoadSweep(const v1::SweepSpec& spec, const SpecConte
   return loaded;
 }
 
+std::vector<std::string> ProfilesUsed(const LoadedSweep& sweep) {
+  std::set<std::string> used;
+  for (const v1::MethodSpec& m : sweep.methods) {
+    used.insert(m.generator_profile().empty() ? sweep.spec.generator_profile()
+                                              : m.generator_profile());
+    if (m.evaluator() == v1::EVALUATOR_SEPARATE) {
+      used.insert(m.evaluator_profile().empty() ? sweep.spec.evaluator_profile()
+                                                : m.evaluator_profile());
+    }
+  }
+  used.erase("");
+  return {used.begin(), used.end()};
+}
+
 }  // namespace uavfarm::coordinator

@@ -43,6 +43,11 @@ absl::StatusOr<v1::SweepSpec> ReadSweepSpec(const std::string& path);
 // problem found, one per line.
 absl::StatusOr<LoadedSweep> LoadSweep(const v1::SweepSpec& spec, const SpecContext& context);
 
+// The model profiles the sweep's episodes will call, sorted and without repeats: each method's
+// generator profile, and its evaluator profile where it has a separate evaluator (a method's
+// own profile, else the sweep's).
+std::vector<std::string> ProfilesUsed(const LoadedSweep& sweep);
+
 }  // namespace uavfarm::coordinator
 
 #endif  // UAVFARM_COORDINATOR_SPEC_H_

@@ -1,4 +1,5 @@
 // `uavfarm submit|watch|report|cancel`: talk to a running coordinator.
+#include <chrono>
 #include <cstdio>
 #include <string>
 
@@ -7,10 +8,12 @@
 #include "absl/strings/str_cat.h"
 #include "coordinator/cli/commands.h"
 #include "coordinator/cli/progress.h"
+#include "coordinator/preflight.h"
 #include "coordinator/spec.h"
 #include "sim_worker/worker/rpc_security.h"
 #include "grpcpp/create_channel.h"
 #include "uavfarm/v1/farm.grpc.pb.h"
+#include "uavfarm/v1/llm.grpc.pb.h"
 
 ABSL_FLAG(std::string, coordinator, "127.0.0.1:7411", "Coordinator address (host:port)");
 ABSL_FLAG(std::string, format, "md", "Report format: md, csv, json or latex");
@@ -23,6 +26,9 @@ ABSL_FLAG(std::string, auth_token_env, "",
           "Name of an environment variable holding the farm's bearer token");
 ABSL_FLAG(std::string, tls_ca, "", "PEM CA that signed the coordinator's certificate: use TLS");
 ABSL_FLAG(bool, tls, false, "Use TLS to the coordinator (system roots unless --tls_ca)");
+ABSL_FLAG(std::string, gateway, "127.0.0.1:7412",
+          "submit: LLM gateway (host:port) that checks the spec's model profiles first");
+ABSL_DECLARE_FLAG(bool, no_preflight);
 ABSL_DECLARE_FLAG(std::string, clgsce);
 
 namespace uavfarm::cli {
@@ -49,6 +55,38 @@ std::unique_ptr<v1::Coordinator::Stub> Connect(const char* command) {
     return nullptr;
   }
   return v1::Coordinator::NewStub(*channel);
+}
+
+// Asks the farm's gateway whether each of the spec's profiles can serve, with the token and
+// TLS settings used for the coordinator.
+absl::Status PreflightOverRpc(const v1::SweepSpec& spec) {
+  worker::ClientSecurity security;
+  absl::StatusOr<std::string> token = worker::ResolveBearerToken(
+      absl::GetFlag(FLAGS_auth_token_env), absl::GetFlag(FLAGS_auth_token_file));
+  if (!token.ok()) return token.status();
+  security.bearer_token = *token;
+  security.tls_ca_file = absl::GetFlag(FLAGS_tls_ca);
+  security.tls = absl::GetFlag(FLAGS_tls) || !security.tls_ca_file.empty();
+  const std::string address = absl::GetFlag(FLAGS_gateway);
+  absl::StatusOr<std::shared_ptr<grpc::Channel>> channel = worker::MakeChannel(address, security);
+  if (!channel.ok()) return channel.status();
+  auto stub = v1::LlmGateway::NewStub(*channel);
+  return coordinator::PreflightProfiles(spec, [&](const std::string& profile) -> absl::Status {
+    v1::CheckProfilesRequest req;
+    req.add_profiles(profile);
+    v1::CheckProfilesResponse resp;
+    grpc::ClientContext ctx;
+    ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(40));
+    const grpc::Status s = stub->CheckProfiles(&ctx, req, &resp);
+    if (!s.ok()) {
+      return absl::UnavailableError(absl::StrCat(
+          "cannot check profile '", profile, "': gateway at ", address, ": ", s.error_message(),
+          " (--gateway ADDR names it)"));
+    }
+    if (resp.checks_size() != 1 || resp.checks(0).code() == 0) return absl::OkStatus();
+    return absl::Status(static_cast<absl::StatusCode>(resp.checks(0).code()),
+                        resp.checks(0).error());
+  });
 }
 
 int Fail(const char* command, const std::string& message) {
@@ -80,7 +118,8 @@ int Watch(v1::Coordinator::Stub* stub, const std::string& sweep_id) {
   grpc::Status s = stream->Finish();
   if (!s.ok()) return RpcFail("watch", s);
   if (any) progress.Finish(last);
-  return last.state() == v1::SWEEP_DONE ? 0 : 1;
+  std::fprintf(stderr, "%s", FormatFailures(last).c_str());
+  return last.state() == v1::SWEEP_DONE && last.failed() == 0 ? 0 : 1;
 }
 
 }  // namespace
@@ -100,6 +139,11 @@ int RunSubmit(const Args& args) {
   if (const std::string profile = absl::GetFlag(FLAGS_profile); !profile.empty()) {
     if (spec->generator_profile().empty()) spec->set_generator_profile(profile);
     if (spec->evaluator_profile().empty()) spec->set_evaluator_profile(profile);
+  }
+  if (!absl::GetFlag(FLAGS_no_preflight)) {
+    if (absl::Status s = PreflightOverRpc(*spec); !s.ok()) {
+      return Fail("submit", std::string(s.message()));
+    }
   }
   auto stub = Connect("submit");
   if (!stub) return 1;

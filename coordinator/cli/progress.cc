@@ -82,4 +82,22 @@ void ProgressPrinter::Finish(const v1::SweepStatus& status) {
   std::fflush(out_);
 }
 
+std::string FormatFailures(const v1::SweepStatus& status) {
+  if (status.failed() == 0) return "";
+  constexpr int kShown = 10;
+  std::string out = absl::StrCat(status.failed(), " of ", status.total(),
+                                 " episodes failed on every attempt:\n");
+  for (int i = 0; i < status.failures_size() && i < kShown; ++i) {
+    absl::StrAppend(&out, "  ", status.failures(i).episodes(), " x ",
+                    status.failures(i).reason(), "\n");
+  }
+  if (status.failures_size() > kShown) {
+    int rest = 0;
+    for (int i = kShown; i < status.failures_size(); ++i) rest += status.failures(i).episodes();
+    absl::StrAppend(&out, "  ", rest, " more, for ", status.failures_size() - kShown,
+                    " other reasons\n");
+  }
+  return out;
+}
+
 }  // namespace uavfarm::cli

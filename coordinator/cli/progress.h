@@ -15,6 +15,11 @@ namespace uavfarm::cli {
 // The text of one progress line (no newline), `width` characters of bar.
 std::string FormatProgress(const v1::SweepStatus& status, int width = 30);
 
+// What failed, for the end of a sweep: "" when nothing did, else a line with the count of
+// episodes that failed on every attempt and one line per reason (the ten most frequent),
+// each ending in a newline.
+std::string FormatFailures(const v1::SweepStatus& status);
+
 // "1h02m", "3m05s", "42s".
 std::string FormatDuration(double seconds);
 

@@ -5,11 +5,17 @@
 #include "absl/flags/declare.h"
 #include "absl/flags/flag.h"
 #include "coordinator/cli/commands.h"
+#include "coordinator/cli/progress.h"
 #include "coordinator/embedded.h"
 #include "coordinator/spec.h"
 #include "llm_gateway/config.h"
 
-ABSL_FLAG(int, workers, 0, "run: worker threads (0 = one per core)");
+ABSL_FLAG(int, workers, 0, "run: episodes computing at once (0 = one per core)");
+ABSL_FLAG(bool, no_preflight, false,
+          "run, submit: skip the check that every model profile the spec uses can serve");
+ABSL_FLAG(int, max_in_flight, 0,
+          "run: most episodes in flight (0 = as many as the gateway admits, up to 1024); "
+          "episodes waiting on the LLM use no CPU");
 ABSL_FLAG(std::string, gateway_config, "",
           "run: gateway config (textproto GatewayConfig); empty = the synthetic LLM");
 ABSL_FLAG(std::string, run_root, "runs", "run: runs live in RUN_ROOT/<spec name>/");
@@ -33,6 +39,8 @@ int RunRun(const Args& args) {
   OverrideClgsceDirectory(&*spec, absl::GetFlag(FLAGS_clgsce));
   coordinator::EmbeddedOptions options;
   options.workers = absl::GetFlag(FLAGS_workers);
+  options.max_in_flight = absl::GetFlag(FLAGS_max_in_flight);
+  options.preflight = !absl::GetFlag(FLAGS_no_preflight);
   options.run_root = absl::GetFlag(FLAGS_run_root);
   options.replace = absl::GetFlag(FLAGS_replace);
   if (!absl::GetFlag(FLAGS_gateway_config).empty()) {
@@ -57,7 +65,10 @@ int RunRun(const Args& args) {
   std::printf("%s", result->report_md.c_str());
   std::printf("\nsweep %s: %d done, %d failed; report in %s/report/\n", result->sweep_id.c_str(),
               result->status.done(), result->status.failed(), result->run_dir.c_str());
-  return result->status.state() == v1::SWEEP_DONE ? 0 : 1;
+  std::fflush(stdout);
+  // A sweep whose episodes failed is not a success, however complete its report looks.
+  std::fprintf(stderr, "%s", FormatFailures(result->status).c_str());
+  return result->status.state() == v1::SWEEP_DONE && result->status.failed() == 0 ? 0 : 1;
 }
 
 }  // namespace uavfarm::cli

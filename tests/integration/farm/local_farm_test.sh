@@ -13,7 +13,8 @@ trap cleanup EXIT
 "$root/deploy/local/farm" up --workers 2 --dir "$dir"
 "$root/deploy/local/farm" status --dir "$dir" | grep "worker-2: running" >/dev/null
 addr="--coordinator=127.0.0.1:$UAVFARM_COORDINATOR_PORT"
-sweep=$("$bin/uavfarm" submit "$root/specs/smoke.textproto" --profile synthetic --clgsce "$clgsce" "$addr" 2>"$dir/submit.err")
+sweep=$("$bin/uavfarm" submit "$root/specs/smoke.textproto" --profile synthetic --clgsce "$clgsce" "$addr" \
+  --gateway="127.0.0.1:$UAVFARM_GATEWAY_PORT" 2>"$dir/submit.err")
 grep -q "100% 32/32" "$dir/submit.err" || { echo "progress did not reach 32/32"; cat "$dir/submit.err"; exit 1; }
 "$bin/uavfarm" report "$sweep" --format md "$addr" >"$dir/report.md"
 head -1 "$dir/report.md" | grep "SYNTHETIC LLM" >/dev/null || { echo "report does not say synthetic"; head -3 "$dir/report.md"; exit 1; }
