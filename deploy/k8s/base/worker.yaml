@@ -29,7 +29,9 @@ spec:
             - {name: UAVFARM_COORDINATOR, value: "coordinator:7411"}
             - {name: UAVFARM_GATEWAY, value: "gateway:7412"}
             - {name: UAVFARM_HEALTH_LISTEN, value: "0.0.0.0:7490"}
-            - {name: UAVFARM_SLOTS, value: "1"}
+            # Episodes in flight follow what the gateway admits (0 = up to 1024); they compute
+            # on one slot per core of the pod (UAVFARM_CPUS, 0 = all it sees).
+            - {name: UAVFARM_SLOTS, value: "0"}
             - {name: UAVFARM_HEARTBEAT, value: "5"}
             - {name: UAVFARM_DRAIN_TIMEOUT, value: "100"}
             - {name: UAVFARM_AUTH_TOKEN_FILE, value: /run/secrets/uavfarm/token}
