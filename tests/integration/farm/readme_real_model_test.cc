@@ -277,5 +277,125 @@ TEST(ReadmeRealModelTest, TheStepsWorkAsWrittenAndARerunReplaysFromTheCache) {
   EXPECT_EQ(final_stats["arrivals_s"].size(), final_stats.value("requests", 0u));
 }
 
+// fake-openai on a free port, accepting only kKey; stopped with the test. (The farm reads its
+// key from OPENAI_API_KEY, which the tests set to right and wrong keys.)
+class FakeModel {
+ public:
+  explicit FakeModel(const fs::path& dir)
+      : log_(dir / "fake.log"),
+        process_({std::string(UAVFARM_BIN_DIR) + "/fake-openai", "--port=0",
+                  "--api_key_env=FAKE_ACCEPTED_KEY", "--verdict=yes"},
+                 (dir / "fake.log").string()) {
+    for (int i = 0; i < 200 && port_ == 0; ++i) {
+      std::smatch m;
+      const std::string log = Read(log_);
+      if (std::regex_search(log, m, std::regex(R"(^listening on 127\.0\.0\.1:(\d+)\n)"))) {
+        port_ = std::stoi(m[1]);
+      } else {
+        std::this_thread::sleep_for(std::chrono::milliseconds(50));
+      }
+    }
+  }
+  int port() const { return port_; }
+
+ private:
+  fs::path log_;
+  bool key_set_ = setenv("FAKE_ACCEPTED_KEY", kKey, 1) == 0;  // Before the fake starts.
+  Process process_;
+  int port_ = 0;
+};
+
+// A one-profile gateway config and a one-episode spec calling it, in `dir`.
+void WriteOneEpisodeRun(const fs::path& dir, const std::string& base_url,
+                        const std::string& model) {
+  Write(dir / "gateway.textproto",
+        absl::StrCat("profiles {\n  name: \"m\"\n  provider: \"openai\"\n  base_url: \"", base_url,
+                     "\"\n  model: \"", model, "\"\n  api_key_env: \"OPENAI_API_KEY\"\n",
+                     "  max_retries: 0\n}\n"));
+  Write(dir / "spec.textproto",
+        absl::StrCat("name: \"one\"\nseed: 3\nsuites { clgsce { directory: \"", UAVFARM_CLGSCE_DIR,
+                     "\" set: \"advanced\" } }\ntask_filter: \"1-2\"\n",
+                     "methods { name: \"clgsce\" }\nrepetitions: 1\niteration_caps: 1\n",
+                     "generator_profile: \"m\"\nevaluator_profile: \"m\"\n"));
+}
+
+Outcome RunOne(const fs::path& dir, std::vector<std::string> extra = {}) {
+  std::vector<std::string> argv = {std::string(UAVFARM_BIN_DIR) + "/uavfarm", "run",
+                                    (dir / "spec.textproto").string(),
+                                    "--gateway_config=" + (dir / "gateway.textproto").string(),
+                                    "--run_root=" + (dir / "runs").string()};
+  argv.insert(argv.end(), extra.begin(), extra.end());
+  return RunIn(dir, argv, dir / "run.log");
+}
+
+fs::path FreshDir(const std::string& name) {
+  const fs::path dir = fs::path(::testing::TempDir()) / name;
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+TEST(RealModelFailuresTest, PreflightStopsARunWhoseProfileCannotServeBeforeAnyEpisode) {
+  const fs::path dir = FreshDir("preflight");
+  FakeModel fake(dir);
+  ASSERT_GT(fake.port(), 0);
+  const std::string url = absl::StrCat("http://127.0.0.1:", fake.port(), "/v1");
+
+  // The key is not set.
+  ASSERT_EQ(unsetenv("OPENAI_API_KEY"), 0);
+  WriteOneEpisodeRun(dir, url, "fake-model");
+  Outcome missing = RunOne(dir);
+  EXPECT_EQ(missing.exit_code, 1) << missing.output;
+  EXPECT_THAT(missing.output, HasSubstr("preflight: profile 'm'"));
+  EXPECT_THAT(missing.output, HasSubstr("OPENAI_API_KEY"));
+  EXPECT_THAT(missing.output, HasSubstr("no episode was run (--no_preflight skips this check)"));
+  EXPECT_FALSE(fs::exists(dir / "runs/one/journal.db")) << "nothing was submitted";
+  EXPECT_EQ(Stats(fake.port()).value("requests", -1), 0);
+
+  // A key the provider refuses.
+  ASSERT_EQ(setenv("OPENAI_API_KEY", "sk-wrong", 1), 0);
+  Outcome refused = RunOne(dir);
+  EXPECT_EQ(refused.exit_code, 1);
+  EXPECT_THAT(refused.output, HasSubstr("refused the credentials (HTTP 401)"));
+  EXPECT_THAT(refused.output, Not(HasSubstr("sk-wrong")));
+
+  // A model the endpoint does not serve.
+  ASSERT_EQ(setenv("OPENAI_API_KEY", kKey, 1), 0);
+  WriteOneEpisodeRun(dir, url, "no-such-model");
+  Outcome unknown = RunOne(dir);
+  EXPECT_EQ(unknown.exit_code, 1);
+  EXPECT_THAT(unknown.output, HasSubstr("model 'no-such-model' is not served by"));
+
+  // An endpoint nobody listens on (the fake's port + 1 is very likely free; the check only needs
+  // the connection to fail).
+  WriteOneEpisodeRun(dir, absl::StrCat("http://127.0.0.1:", fake.port() + 1, "/v1"), "fake-model");
+  Outcome unreachable = RunOne(dir);
+  EXPECT_EQ(unreachable.exit_code, 1);
+  EXPECT_THAT(unreachable.output, HasSubstr("cannot reach"));
+  EXPECT_EQ(Stats(fake.port()).value("requests", -1), 0) << "no completion was ever sent";
+}
+
+TEST(RealModelFailuresTest, FailedEpisodesAreSummarisedByReasonAndTheRunExitsNonZero) {
+  const fs::path dir = FreshDir("failures");
+  FakeModel fake(dir);
+  ASSERT_GT(fake.port(), 0);
+  ASSERT_EQ(setenv("OPENAI_API_KEY", "sk-wrong", 1), 0);
+  WriteOneEpisodeRun(dir, absl::StrCat("http://127.0.0.1:", fake.port(), "/v1"), "fake-model");
+  Outcome run = RunOne(dir, {"--no_preflight"});
+  EXPECT_EQ(run.exit_code, 1) << run.output;
+  EXPECT_EQ(TallyOf(run.output).failed, 2) << run.output;
+  // One line per cause, not one per task or iteration.
+  EXPECT_THAT(run.output, HasSubstr("2 of 2 episodes failed on every attempt:\n  2 x generator "
+                                    "call: gateway: profile 'm': the provider refused the "
+                                    "credentials (HTTP 401)"));
+
+  // With the right key the run succeeds (the failed sweep is in the journal: --replace).
+  ASSERT_EQ(setenv("OPENAI_API_KEY", kKey, 1), 0);
+  Outcome ok = RunOne(dir, {"--replace"});
+  EXPECT_EQ(ok.exit_code, 0) << ok.output;
+  EXPECT_EQ(TallyOf(ok.output).failed, 0);
+  EXPECT_THAT(ok.output, Not(HasSubstr("episodes failed on every attempt:")));
+}
+
 }  // namespace
 }  // namespace uavfarm::testing
