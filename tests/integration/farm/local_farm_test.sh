@@ -16,6 +16,13 @@ addr="--coordinator=127.0.0.1:$UAVFARM_COORDINATOR_PORT"
 sweep=$("$bin/uavfarm" submit "$root/specs/smoke.textproto" --profile synthetic --clgsce "$clgsce" "$addr" \
   --gateway="127.0.0.1:$UAVFARM_GATEWAY_PORT" 2>"$dir/submit.err")
 grep -q "100% 32/32" "$dir/submit.err" || { echo "progress did not reach 32/32"; cat "$dir/submit.err"; exit 1; }
+# A profile the gateway cannot serve stops the submission before the coordinator sees it.
+if out=$("$bin/uavfarm" submit "$root/specs/smoke.textproto" --profile nosuch --clgsce "$clgsce" \
+    "$addr" --gateway="127.0.0.1:$UAVFARM_GATEWAY_PORT" 2>&1); then
+  echo "a spec naming an unknown profile was submitted"; exit 1
+fi
+echo "$out" | grep "preflight: unknown model profile 'nosuch'" >/dev/null ||
+  { echo "preflight does not say why: $out"; exit 1; }
 "$bin/uavfarm" report "$sweep" --format md "$addr" >"$dir/report.md"
 head -1 "$dir/report.md" | grep "SYNTHETIC LLM" >/dev/null || { echo "report does not say synthetic"; head -3 "$dir/report.md"; exit 1; }
 grep -q "| clgsce |" "$dir/report.md"
