@@ -20,7 +20,7 @@ target_link_libraries(uavfarm_coordinator PUBLIC
   gRPC::grpc++ SQLite::SQLite3 OpenSSL::Crypto nlohmann_json::nlohmann_json absl::flat_hash_set absl::status absl::statusor absl::strings absl::synchronization absl::time)
 target_link_libraries(uavfarm_coordinator PRIVATE PkgConfig::RSVG)
 
-add_library(uavfarm_embedded embedded.cc synthetic_plan.cc cli/progress.cc)
+add_library(uavfarm_embedded embedded.cc dry_run.cc synthetic_plan.cc cli/progress.cc)
 uavfarm_target(uavfarm_embedded)
 target_link_libraries(uavfarm_embedded PUBLIC uavfarm_coordinator uavfarm_gateway uavfarm_worker
   uavfarm_episode_loop)

@@ -8,8 +8,10 @@
 #include "absl/strings/str_cat.h"
 #include "coordinator/cli/commands.h"
 #include "coordinator/cli/progress.h"
+#include "coordinator/dry_run.h"
 #include "coordinator/preflight.h"
 #include "coordinator/spec.h"
+#include "llm_gateway/config.h"
 #include "sim_worker/worker/rpc_security.h"
 #include "grpcpp/create_channel.h"
 #include "uavfarm/v1/farm.grpc.pb.h"
@@ -30,6 +32,8 @@ ABSL_FLAG(std::string, gateway, "127.0.0.1:7412",
           "submit: LLM gateway (host:port) that checks the spec's model profiles first");
 ABSL_DECLARE_FLAG(bool, no_preflight);
 ABSL_DECLARE_FLAG(std::string, clgsce);
+ABSL_DECLARE_FLAG(bool, dry_run);
+ABSL_DECLARE_FLAG(std::string, gateway_config);
 
 namespace uavfarm::cli {
 namespace {
@@ -122,6 +126,24 @@ int Watch(v1::Coordinator::Stub* stub, const std::string& sweep_id) {
   return last.state() == v1::SWEEP_DONE && last.failed() == 0 ? 0 : 1;
 }
 
+// `submit --dry_run`: the estimate, contacting neither coordinator nor gateway; prices and
+// limits come from --gateway_config when given (the farm's gateway config).
+int DrySubmit(const v1::SweepSpec& spec) {
+  v1::GatewayConfig gateway;
+  if (const std::string path = absl::GetFlag(FLAGS_gateway_config); !path.empty()) {
+    absl::StatusOr<v1::GatewayConfig> config = gateway::LoadGatewayConfig(path);
+    if (!config.ok()) return Fail("submit", std::string(config.status().message()));
+    gateway = *std::move(config);
+  }
+  coordinator::EstimateOptions options;
+  options.earlier_cache_path = gateway.cache_path();
+  absl::StatusOr<coordinator::SweepEstimate> estimate =
+      coordinator::EstimateSweep(spec, gateway, options);
+  if (!estimate.ok()) return Fail("submit", std::string(estimate.status().message()));
+  std::printf("%s", coordinator::FormatEstimate(*estimate).c_str());
+  return 0;
+}
+
 }  // namespace
 
 void OverrideClgsceDirectory(v1::SweepSpec* spec, const std::string& dir) {
@@ -140,6 +162,7 @@ int RunSubmit(const Args& args) {
     if (spec->generator_profile().empty()) spec->set_generator_profile(profile);
     if (spec->evaluator_profile().empty()) spec->set_evaluator_profile(profile);
   }
+  if (absl::GetFlag(FLAGS_dry_run)) return DrySubmit(*spec);
   if (!absl::GetFlag(FLAGS_no_preflight)) {
     if (absl::Status s = PreflightOverRpc(*spec); !s.ok()) {
       return Fail("submit", std::string(s.message()));

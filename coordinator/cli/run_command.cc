@@ -6,6 +6,7 @@
 #include "absl/flags/flag.h"
 #include "coordinator/cli/commands.h"
 #include "coordinator/cli/progress.h"
+#include "coordinator/dry_run.h"
 #include "coordinator/embedded.h"
 #include "coordinator/spec.h"
 #include "llm_gateway/config.h"
@@ -17,11 +18,16 @@ ABSL_FLAG(int, max_in_flight, 0,
           "run: most episodes in flight (0 = as many as the gateway admits, up to 1024); "
           "episodes waiting on the LLM use no CPU");
 ABSL_FLAG(std::string, gateway_config, "",
-          "run: gateway config (textproto GatewayConfig); empty = the synthetic LLM");
+          "run: gateway config (textproto GatewayConfig); empty = the synthetic LLM. submit "
+          "--dry_run: the farm gateway's config, for prices and limits");
 ABSL_FLAG(std::string, run_root, "runs", "run: runs live in RUN_ROOT/<spec name>/");
 ABSL_FLAG(bool, replace, false,
           "run: delete the run in RUN_ROOT/<spec name>/ (journal, reply cache, report) and start "
           "afresh; without it a run of another spec there is refused");
+ABSL_FLAG(bool, dry_run, false,
+          "run, submit: print the sweep's episodes, expected LLM calls, tokens, USD and wall time "
+          "per model profile (estimated on the synthetic LLM) and exit without calling any "
+          "provider");
 ABSL_DECLARE_FLAG(std::string, clgsce);
 
 namespace uavfarm::cli {
@@ -51,11 +57,21 @@ int RunRun(const Args& args) {
       return 1;
     }
     options.gateway = *std::move(config);
-  } else {
+  } else if (!absl::GetFlag(FLAGS_dry_run)) {
     std::printf("SYNTHETIC LLM: no model profile configured (--gateway_config), so every LLM "
                 "call goes to the synthetic error model; results are a test of the farm, not "
                 "evidence about a language model.\n");
     std::fflush(stdout);
+  }
+  if (absl::GetFlag(FLAGS_dry_run)) {
+    absl::StatusOr<coordinator::SweepEstimate> estimate =
+        coordinator::EstimateEmbeddedRun(*spec, options);
+    if (!estimate.ok()) {
+      std::fprintf(stderr, "uavfarm run: %s\n", std::string(estimate.status().message()).c_str());
+      return 1;
+    }
+    std::printf("%s", coordinator::FormatEstimate(*estimate).c_str());
+    return 0;
   }
   absl::StatusOr<coordinator::EmbeddedResult> result = coordinator::RunEmbedded(*spec, options);
   if (!result.ok()) {

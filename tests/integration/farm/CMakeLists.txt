@@ -33,3 +33,11 @@ if(TARGET uavfarm)
     LIBS PkgConfig::HTTPLIB nlohmann_json::nlohmann_json absl::strings)
   add_dependencies(readme_real_model_test uavfarm fake-openai)
 endif()
+
+# `uavfarm run|submit --dry_run` as a real process.
+if(TARGET uavfarm)
+  uavfarm_test(dry_run_cli_test
+    SOURCES dry_run_cli_test.cc
+    LIBS absl::strings)
+  add_dependencies(dry_run_cli_test uavfarm)
+endif()

@@ -5,3 +5,7 @@ uavfarm_test(coordinator_test
 uavfarm_test(run_dir_test
   SOURCES run_dir_test.cc
   LIBS uavfarm_coordinator)
+
+uavfarm_test(dry_run_test
+  SOURCES dry_run_test.cc
+  LIBS uavfarm_embedded)
