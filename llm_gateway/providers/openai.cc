@@ -47,6 +47,29 @@ size_t OnHeader(char* data, size_t size, size_t count, void* user) {
   return size * count;
 }
 
+// `headers` plus the bearer header of `api_key` (none for an empty key); curl copies the text.
+curl_slist* WithAuthorization(curl_slist* headers, const std::string& api_key) {
+  if (api_key.empty()) return headers;
+  return curl_slist_append(headers, absl::StrCat("Authorization: Bearer ", api_key).c_str());
+}
+
+// What every request of the provider sets: where it goes, its headers, where the response
+// lands, and how long it may take (at most ten seconds of that to connect).
+void SetRequest(CURL* curl, const std::string& url, curl_slist* headers, Received* received,
+                absl::Duration remaining) {
+  const long timeout_ms = std::max<long>(1, absl::ToInt64Milliseconds(remaining));
+  curl_easy_setopt(curl, CURLOPT_URL, url.c_str());
+  curl_easy_setopt(curl, CURLOPT_PROTOCOLS_STR, "http,https");
+  curl_easy_setopt(curl, CURLOPT_HTTPHEADER, headers);
+  curl_easy_setopt(curl, CURLOPT_WRITEFUNCTION, OnBody);
+  curl_easy_setopt(curl, CURLOPT_WRITEDATA, received);
+  curl_easy_setopt(curl, CURLOPT_HEADERFUNCTION, OnHeader);
+  curl_easy_setopt(curl, CURLOPT_HEADERDATA, received);
+  curl_easy_setopt(curl, CURLOPT_TIMEOUT_MS, timeout_ms);
+  curl_easy_setopt(curl, CURLOPT_CONNECTTIMEOUT_MS, std::min<long>(timeout_ms, 10000));
+  curl_easy_setopt(curl, CURLOPT_NOSIGNAL, 1L);
+}
+
 std::string KeySource(const v1::ModelProfile& p) {
   if (!p.api_key_env().empty()) return absl::StrCat("environment variable ", p.api_key_env());
   if (!p.api_key_file().empty()) return absl::StrCat("key file ", p.api_key_file());
@@ -192,25 +215,11 @@ AttemptOutcome OpenAiProvider::AttemptOnce(const ProviderCall& call, absl::Durat
   Received received;
   curl_slist* headers = curl_slist_append(nullptr, "Content-Type: application/json");
   headers = curl_slist_append(headers, "Expect:");  // No 100-continue round trip.
-  std::string authorization;
-  if (!api_key_.empty()) {
-    authorization = absl::StrCat("Authorization: Bearer ", api_key_);
-    headers = curl_slist_append(headers, authorization.c_str());
-  }
-  const long timeout_ms = std::max<long>(1, absl::ToInt64Milliseconds(remaining));
-  curl_easy_setopt(curl, CURLOPT_URL, url_.c_str());
-  curl_easy_setopt(curl, CURLOPT_PROTOCOLS_STR, "http,https");
+  headers = WithAuthorization(headers, api_key_);
+  SetRequest(curl, url_, headers, &received, remaining);
   curl_easy_setopt(curl, CURLOPT_POST, 1L);
   curl_easy_setopt(curl, CURLOPT_POSTFIELDS, body.data());
   curl_easy_setopt(curl, CURLOPT_POSTFIELDSIZE_LARGE, static_cast<curl_off_t>(body.size()));
-  curl_easy_setopt(curl, CURLOPT_HTTPHEADER, headers);
-  curl_easy_setopt(curl, CURLOPT_WRITEFUNCTION, OnBody);
-  curl_easy_setopt(curl, CURLOPT_WRITEDATA, &received);
-  curl_easy_setopt(curl, CURLOPT_HEADERFUNCTION, OnHeader);
-  curl_easy_setopt(curl, CURLOPT_HEADERDATA, &received);
-  curl_easy_setopt(curl, CURLOPT_TIMEOUT_MS, timeout_ms);
-  curl_easy_setopt(curl, CURLOPT_CONNECTTIMEOUT_MS, std::min<long>(timeout_ms, 10000));
-  curl_easy_setopt(curl, CURLOPT_NOSIGNAL, 1L);
   curl_easy_setopt(curl, CURLOPT_TCP_NODELAY, 1L);
   const CURLcode code = curl_easy_perform(curl);
   long http_status = 0;
@@ -312,23 +321,8 @@ absl::Status OpenAiProvider::Check(absl::Time deadline) {
   CURL* curl = curl_easy_init();
   if (curl == nullptr) return absl::InternalError(where + ": curl_easy_init failed");
   Received received;
-  curl_slist* headers = nullptr;
-  std::string authorization;
-  if (!api_key_.empty()) {
-    authorization = absl::StrCat("Authorization: Bearer ", api_key_);
-    headers = curl_slist_append(headers, authorization.c_str());
-  }
-  const long timeout_ms = std::max<long>(1, absl::ToInt64Milliseconds(remaining));
-  curl_easy_setopt(curl, CURLOPT_URL, models_url_.c_str());
-  curl_easy_setopt(curl, CURLOPT_PROTOCOLS_STR, "http,https");
-  curl_easy_setopt(curl, CURLOPT_HTTPHEADER, headers);
-  curl_easy_setopt(curl, CURLOPT_WRITEFUNCTION, OnBody);
-  curl_easy_setopt(curl, CURLOPT_WRITEDATA, &received);
-  curl_easy_setopt(curl, CURLOPT_HEADERFUNCTION, OnHeader);
-  curl_easy_setopt(curl, CURLOPT_HEADERDATA, &received);
-  curl_easy_setopt(curl, CURLOPT_TIMEOUT_MS, timeout_ms);
-  curl_easy_setopt(curl, CURLOPT_CONNECTTIMEOUT_MS, std::min<long>(timeout_ms, 10000));
-  curl_easy_setopt(curl, CURLOPT_NOSIGNAL, 1L);
+  curl_slist* headers = WithAuthorization(nullptr, api_key_);
+  SetRequest(curl, models_url_, headers, &received, remaining);
   const CURLcode code = curl_easy_perform(curl);
   long http_status = 0;
   curl_easy_getinfo(curl, CURLINFO_RESPONSE_CODE, &http_status);

@@ -513,6 +513,45 @@ TEST_F(GatewayHttpTest, ProfileWithAMissingKeyFailsItsCallsNamingTheVariable) {
   EXPECT_EQ(fake_.request_count(), 1);
 }
 
+TEST_F(GatewayHttpTest, CheckProfileNamesWhatKeepsAProfileFromServingAndSendsNoCompletion) {
+  v1::ModelProfile missing = FakeProfile(fake_, "nokey");
+  missing.set_api_key_env("UAVFARM_GATEWAY_TEST_UNSET_KEY");
+  ::unsetenv("UAVFARM_GATEWAY_TEST_UNSET_KEY");
+  auto gateway = MakeGateway({FakeProfile(fake_), missing});
+  ASSERT_NE(gateway, nullptr);
+  const absl::Time deadline = absl::Now() + absl::Seconds(10);
+  // This fake has no model listing (404): the endpoint answered, so the profile passes.
+  EXPECT_TRUE(gateway->CheckProfile("gen", deadline).ok());
+  const absl::Status nokey = gateway->CheckProfile("nokey", deadline);
+  EXPECT_EQ(nokey.code(), absl::StatusCode::kFailedPrecondition);
+  EXPECT_THAT(nokey.message(), HasSubstr("UAVFARM_GATEWAY_TEST_UNSET_KEY"));
+  const absl::Status unknown = gateway->CheckProfile("nope", deadline);
+  EXPECT_EQ(unknown.code(), absl::StatusCode::kNotFound);
+  EXPECT_THAT(unknown.message(), HasSubstr("configured: gen, nokey"));
+  EXPECT_EQ(fake_.request_count(), 0);
+}
+
+TEST_F(GatewayHttpTest, AReplySaysHowLongItsCallQueuedForTheLimiterAndACacheHitDidNot) {
+  v1::ModelProfile one = FakeProfile(fake_);
+  one.set_max_concurrency(1);
+  auto gateway = MakeGateway({one});
+  ASSERT_NE(gateway, nullptr);
+  fake_.SetDefault(FakeStep::Slow(absl::Milliseconds(300)));
+  // Two calls at once: whichever is admitted second waits for the only slot.
+  absl::StatusOr<v1::CompleteResponse> a, b;
+  std::thread first([&] { a = gateway->Complete(Req("a")); });
+  std::thread second([&] { b = gateway->Complete(Req("b")); });
+  first.join();
+  second.join();
+  ASSERT_TRUE(a.ok() && b.ok());
+  EXPECT_GE(std::max(a->queued_s(), b->queued_s()), 0.2);
+  EXPECT_LT(std::min(a->queued_s(), b->queued_s()), std::max(a->queued_s(), b->queued_s()));
+  absl::StatusOr<v1::CompleteResponse> hit = gateway->Complete(Req("b"));
+  ASSERT_TRUE(hit.ok());
+  EXPECT_TRUE(hit->cache_hit());
+  EXPECT_EQ(hit->queued_s(), 0) << "the wait belonged to the first call, not to the reply";
+}
+
 // ---- Fronts ----
 
 struct HttpResult {
