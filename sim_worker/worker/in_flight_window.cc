@@ -19,7 +19,7 @@ void InFlightWindow::OnLlmCall(const std::string& profile, double queued_s, bool
     return;
   }
   saturated_.erase(profile);
-  if (cpu_has_room && saturated_.empty()) target_ = std::min(max_, target_ + 1);
+  if (cpu_has_room && saturated_.empty()) target_ = std::min(max_, target_ + kGrowthPerCall);
 }
 
 std::function<void(const v1::CompleteRequest&, const v1::CompleteResponse&)> WindowObserver(

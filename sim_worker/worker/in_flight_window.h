@@ -4,11 +4,14 @@
 // An episode spends most of its life waiting for the LLM, so the number that saturates a
 // profile is roughly its admitted calls in flight (max_concurrency, the AIMD window, or
 // rpm × latency) — not knowable up front, and it moves. The window therefore starts at the
-// CPU slots and grows by one for every LLM call that the gateway admitted at once
+// CPU slots and grows by kGrowthPerCall for every LLM call that the gateway admitted at once
 // (CompleteResponse.queued_s below kQueuedS) while the cores had room and no profile of this
 // worker was queueing; a queued call marks its profile saturated until one of its calls is
 // admitted at once again. So growth stops where the gateway starts to hold calls back, and
-// with a CPU-bound (synthetic) model it stays near the cores. The window never shrinks: an
+// with a CPU-bound (synthetic) model it stays near the cores. Growing by two per call triples
+// the window per round trip (TCP's slow start doubles): a rate window that is not filled in
+// the first minute is lost for good, and overshooting costs only waiting episodes. It never
+// shrinks: an
 // episode waiting in the gateway's queue costs a thread and its state, no CPU, and keeping
 // the queue non-empty is what keeps a rate-limited profile at its limit. `max` bounds it.
 // Thread-safe.
@@ -35,6 +38,8 @@ class InFlightWindow {
 
   // A call that waited at least this long for the gateway's limiter was held back.
   static constexpr double kQueuedS = 0.01;
+  // Episodes added for each call admitted at once while there is room.
+  static constexpr int kGrowthPerCall = 2;
 
   InFlightWindow(int initial, int max);
 

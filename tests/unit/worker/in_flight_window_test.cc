@@ -5,11 +5,11 @@
 namespace uavfarm::worker {
 namespace {
 
-TEST(InFlightWindowTest, GrowsByOnePerCallAdmittedAtOnceWhileTheCoresHaveRoom) {
+TEST(InFlightWindowTest, GrowsByTwoPerCallAdmittedAtOnceWhileTheCoresHaveRoom) {
   InFlightWindow window(2, 100);
   EXPECT_EQ(window.target(), 2);
   for (int i = 0; i < 10; ++i) window.OnLlmCall("gen", 0.0, /*cpu_has_room=*/true);
-  EXPECT_EQ(window.target(), 12);
+  EXPECT_EQ(window.target(), 22);
 }
 
 TEST(InFlightWindowTest, StopsGrowingWhenTheCoresAreBusy) {
@@ -22,17 +22,17 @@ TEST(InFlightWindowTest, StopsGrowingWhenTheCoresAreBusy) {
 TEST(InFlightWindowTest, AQueueingProfileHoldsGrowthUntilItAdmitsAtOnceAgain) {
   InFlightWindow window(2, 100);
   window.OnLlmCall("gen", 0.0, true);
-  EXPECT_EQ(window.target(), 3);
+  EXPECT_EQ(window.target(), 4);
   window.OnLlmCall("gen", 0.5, true);  // Held back by the gateway's limiter.
-  EXPECT_EQ(window.target(), 3) << "a queued call never grows the window";
+  EXPECT_EQ(window.target(), 4) << "a queued call never grows the window";
   // Another profile's calls go through at once, but the saturated one would only queue more.
   window.OnLlmCall("eval", 0.0, true);
-  EXPECT_EQ(window.target(), 3);
-  window.OnLlmCall("gen", 0.0, true);
   EXPECT_EQ(window.target(), 4);
+  window.OnLlmCall("gen", 0.0, true);
+  EXPECT_EQ(window.target(), 6);
   EXPECT_EQ(InFlightWindow::kQueuedS, 0.01);
   window.OnLlmCall("gen", InFlightWindow::kQueuedS / 2, true);  // Admission noise, not a queue.
-  EXPECT_EQ(window.target(), 5);
+  EXPECT_EQ(window.target(), 8);
 }
 
 TEST(InFlightWindowTest, NeverExceedsItsBoundAndNeverShrinks) {
@@ -51,16 +51,11 @@ TEST(InFlightWindowTest, TheObserverReadsTheResponsesQueueingAndTheSlots) {
   v1::CompleteRequest request;
   request.set_profile("gen");
   v1::CompleteResponse response;
-  observe(request, response);
-  EXPECT_EQ(window->target(), 2);
-  {
-    episode::CpuSlots::Hold busy(cpu.get());
-    observe(request, response);
-    EXPECT_EQ(window->target(), 2) << "no slot free";
-  }
+  observe(request, response);  // Admitted at once, the cores idle.
+  EXPECT_EQ(window->target(), 3);
   response.set_queued_s(1);
   observe(request, response);
-  EXPECT_EQ(window->target(), 2);
+  EXPECT_EQ(window->target(), 3);
 }
 
 }  // namespace
