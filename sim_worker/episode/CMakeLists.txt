@@ -16,7 +16,7 @@ add_library(uavfarm_episode
   methods.cc)
 uavfarm_target(uavfarm_episode)
 target_link_libraries(uavfarm_episode PUBLIC uavfarm_protos absl::status absl::statusor
-  absl::strings absl::synchronization)
+  absl::strings absl::synchronization absl::time)
 
 # The loop itself (prompt packs, gateway client, flights, policies, runner). Kept apart from
 # uavfarm_episode so that the coordinator, which only needs the method rules, does not link the

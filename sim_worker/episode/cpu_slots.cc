@@ -1,7 +1,10 @@
 #include "sim_worker/episode/cpu_slots.h"
 
 #include <algorithm>
+#include <cmath>
 #include <thread>
+
+#include "absl/time/clock.h"
 
 namespace uavfarm::episode {
 namespace {
@@ -18,11 +21,24 @@ bool SlotFree(int* free) { return *free > 0; }
 
 }  // namespace
 
-CpuSlots::CpuSlots(int slots) : slots_(SlotsFor(slots)), free_(slots_) {}
+CpuSlots::CpuSlots(int slots)
+    : slots_(SlotsFor(slots)), free_(slots_), averaged_at_(absl::Now()) {}
+
+void CpuSlots::Average() {
+  // Time constant of the average: long enough to smooth a burst of returning calls, short
+  // enough to notice within a second or two that the cores filled up.
+  constexpr double kTauS = 1.0;
+  const absl::Time now = absl::Now();
+  const double dt = std::max(0.0, absl::ToDoubleSeconds(now - averaged_at_));
+  const double keep = std::exp(-dt / kTauS);
+  busy_ = busy_ * keep + (1 - keep) * static_cast<double>(slots_ - free_) / slots_;
+  averaged_at_ = now;
+}
 
 bool CpuSlots::HasRoom() {
   absl::MutexLock lock(&mu_);
-  return free_ > 0 && waiting_ == 0;
+  Average();
+  return busy_ < kBusy;
 }
 
 int CpuSlots::waiting() {
@@ -35,11 +51,13 @@ void CpuSlots::Acquire() {
   ++waiting_;
   mu_.Await(absl::Condition(&SlotFree, &free_));
   --waiting_;
+  Average();
   --free_;
 }
 
 void CpuSlots::Release() {
   absl::MutexLock lock(&mu_);
+  Average();
   ++free_;
 }
 

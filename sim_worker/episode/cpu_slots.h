@@ -15,6 +15,7 @@
 
 #include "absl/base/thread_annotations.h"
 #include "absl/synchronization/mutex.h"
+#include "absl/time/time.h"
 
 namespace uavfarm::episode {
 
@@ -27,8 +28,12 @@ class CpuSlots {
 
   int slots() const { return slots_; }
 
-  // True when a slot is free and nobody waits for one: the cores have room for more work.
+  // True while the slots were held less than kBusy of the time over about the last second (an
+  // exponentially weighted average): the cores have room for more work. An average, not the
+  // moment, because episodes waiting on one model come back in bursts: a burst that briefly
+  // queues for the slots says nothing about how busy the cores are.
   bool HasRoom();
+  static constexpr double kBusy = 0.9;
   // Threads waiting for a slot now.
   int waiting();
 
@@ -63,10 +68,15 @@ class CpuSlots {
   void Acquire();
   void Release();
 
+  // Brings the average share of held slots up to now (call before free_ changes).
+  void Average() ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
+
   const int slots_;
   absl::Mutex mu_;
   int free_ ABSL_GUARDED_BY(mu_);
   int waiting_ ABSL_GUARDED_BY(mu_) = 0;
+  double busy_ ABSL_GUARDED_BY(mu_) = 0;  // Average share of slots held.
+  absl::Time averaged_at_ ABSL_GUARDED_BY(mu_);
 };
 
 }  // namespace uavfarm::episode

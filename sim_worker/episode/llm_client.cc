@@ -62,14 +62,15 @@ absl::StatusOr<v1::CompleteResponse> LlmClient::Complete(
   for (int attempt = 1;; ++attempt) {
     if (cancelled.load()) return absl::CancelledError("episode cancelled");
     absl::StatusOr<v1::CompleteResponse> response;
-    if (options_.computes_locally && options_.computes_locally(request)) {
+    const bool waits = !(options_.computes_locally && options_.computes_locally(request));
+    if (waits) {
+      CpuSlots::Yield waiting_on_the_llm;
       response = CallOnce(request);
     } else {
-      CpuSlots::Yield waiting_on_the_llm;
       response = CallOnce(request);
     }
     if (response.ok()) {
-      if (options_.on_response) options_.on_response(request, *response);
+      if (waits && options_.on_response) options_.on_response(request, *response);
       return response;
     }
     const absl::Status& status = response.status();

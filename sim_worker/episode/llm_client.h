@@ -33,8 +33,9 @@ struct LlmClientOptions {
   double rpc_timeout_s = 900;       // Deadline of one Complete RPC (the gateway's own queueing
                                     // and retries happen inside it).
   std::string bearer_token;         // Sent as "authorization: Bearer ..." when non-empty.
-  // Called after every successful call (the worker sizes its episodes in flight by the
-  // gateway's queueing, CompleteResponse.queued_s). Must be thread-safe and quick.
+  // Called after every successful call that waited off this CPU (the worker sizes its episodes
+  // in flight by the gateway's queueing, CompleteResponse.queued_s; a call that computed here
+  // says nothing about it). Must be thread-safe and quick.
   std::function<void(const v1::CompleteRequest&, const v1::CompleteResponse&)> on_response;
   // Whether a call is answered on this thread's CPU (an in-process synthetic model): such a
   // call keeps the thread's CPU slot, since it computes rather than waits. Unset = never.

@@ -18,6 +18,7 @@
 #include <deque>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -90,8 +91,11 @@ class PullLoop {
   };
 
   void HeartbeatLoop();
-  // Runs leases handed to it until Run() ends.
+  // Runs leases handed to it, and the next one it leases itself while the window has room,
+  // until Run() ends.
   void EpisodeThread();
+  // Leases one episode and counts it in flight; nullopt when there is none (or no coordinator).
+  std::optional<Running> LeaseOne();
   void RunEpisode(const v1::Lease& lease, std::atomic<bool>* cancel);
   bool Report(const std::string& lease_id, const v1::EpisodeResult& result);
   void Backoff(int* failures);
@@ -116,6 +120,7 @@ class PullLoop {
   std::map<std::string, Running> running_ ABSL_GUARDED_BY(mu_);
   std::deque<std::string> pending_ ABSL_GUARDED_BY(mu_);  // Leased, no thread yet.
   int idle_threads_ ABSL_GUARDED_BY(mu_) = 0;
+  int refilling_ ABSL_GUARDED_BY(mu_) = 0;  // Episode threads leasing their next episode.
   int64_t finished_ ABSL_GUARDED_BY(mu_) = 0;  // Episodes ended, for waits on "one ended".
   int peak_in_flight_ ABSL_GUARDED_BY(mu_) = 0;
   bool closing_ ABSL_GUARDED_BY(mu_) = false;   // Idle threads exit.

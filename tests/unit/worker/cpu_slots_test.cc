@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <memory>
 #include <thread>
 #include <vector>
 
@@ -35,21 +36,46 @@ TEST(CpuSlotsTest, NoMoreThreadsComputeThanThereAreSlots) {
 TEST(CpuSlotsTest, AYieldingThreadLetsAnotherCompute) {
   CpuSlots slots(1);
   std::atomic<bool> other_ran{false};
+  CpuSlots::Hold hold(&slots);
+  std::thread other([&] {
+    CpuSlots::Hold inner(&slots);
+    other_ran = true;
+  });
   {
-    CpuSlots::Hold hold(&slots);
-    EXPECT_FALSE(slots.HasRoom());
-    std::thread other([&] {
-      CpuSlots::Hold inner(&slots);
-      other_ran = true;
-    });
-    {
-      // While this thread waits (as on the LLM), the other one gets the only slot.
-      CpuSlots::Yield waiting;
-      other.join();
-    }
-    EXPECT_TRUE(other_ran);
-    EXPECT_FALSE(slots.HasRoom()) << "the slot is taken back after the wait";
+    // While this thread waits (as on the LLM), the other one gets the only slot.
+    CpuSlots::Yield waiting;
+    other.join();
   }
+  EXPECT_TRUE(other_ran);
+  // The slot is taken back after the wait: a third thread has to wait for it.
+  std::atomic<bool> third_ran{false};
+  std::thread third([&] {
+    CpuSlots::Hold h(&slots);
+    third_ran = true;
+  });
+  while (slots.waiting() == 0) absl::SleepFor(absl::Milliseconds(1));
+  EXPECT_FALSE(third_ran);
+  {
+    CpuSlots::Yield waiting;
+    third.join();
+  }
+  EXPECT_TRUE(third_ran);
+}
+
+TEST(CpuSlotsTest, RoomIsTheAverageUseOfTheSlotsNotTheMoment) {
+  CpuSlots slots(1);
+  {
+    // A burst: the only slot is taken and someone waits, but only for a moment.
+    CpuSlots::Hold hold(&slots);
+    std::thread waiter([&] { CpuSlots::Hold h(&slots); });
+    while (slots.waiting() == 0) absl::SleepFor(absl::Milliseconds(1));
+    EXPECT_TRUE(slots.HasRoom());
+    absl::SleepFor(absl::Seconds(3));  // Held for three time constants: busy ~95 %.
+    EXPECT_FALSE(slots.HasRoom());
+    CpuSlots::Yield let_the_waiter_in;
+    waiter.join();
+  }
+  absl::SleepFor(absl::Seconds(3));  // Idle for as long: busy ~5 %.
   EXPECT_TRUE(slots.HasRoom());
 }
 
@@ -69,16 +95,15 @@ TEST(CpuSlotsTest, ZeroMeansOnePerCore) {
   EXPECT_EQ(CpuSlots(3).slots(), 3);
 }
 
-TEST(CpuSlotsTest, WaitersAreCountedAndLeaveNoRoom) {
+TEST(CpuSlotsTest, WaitersAreCounted) {
   CpuSlots slots(1);
   auto hold = std::make_unique<CpuSlots::Hold>(&slots);
   std::thread waiter([&] { CpuSlots::Hold h(&slots); });
   while (slots.waiting() == 0) absl::SleepFor(absl::Milliseconds(1));
-  EXPECT_FALSE(slots.HasRoom());
+  EXPECT_EQ(slots.waiting(), 1);
   hold.reset();
   waiter.join();
   EXPECT_EQ(slots.waiting(), 0);
-  EXPECT_TRUE(slots.HasRoom());
 }
 
 }  // namespace
