@@ -268,8 +268,9 @@ std::optional<PullLoop::Running> PullLoop::LeaseOne() {
   NoteRpc("LeaseEpisodes", s);
   absl::MutexLock lock(&mu_);
   --refilling_;
-  // No work, or no coordinator: Run() polls and backs off.
-  if (!s.ok() || resp.leases().empty()) return std::nullopt;
+  // No work, or no coordinator: Run() polls and backs off. A lease that arrives after a
+  // non-draining Stop() is let go (it expires and is redone elsewhere).
+  if (!s.ok() || resp.leases().empty() || (stop_ && !drain_)) return std::nullopt;
   const v1::Lease& lease = resp.leases(0);
   Running running{lease, std::make_shared<std::atomic<bool>>(false)};
   running_[lease.lease_id()] = running;
@@ -345,7 +346,7 @@ void PullLoop::Run() {
     // No work now: wait a poll period, or less when one of ours ends (a failed attempt may be
     // handed out again, and an idle loop that runs nothing may be done).
     absl::MutexLock lock(&mu_);
-    if (options_.exit_when_idle && running_.empty()) break;
+    if (options_.exit_when_idle && running_.empty() && refilling_ == 0) break;
     const int64_t seen = finished_;
     auto changed = [this, seen]() ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_) {
       return stop_ || finished_ != seen;
