@@ -154,7 +154,11 @@ void OverrideClgsceDirectory(v1::SweepSpec* spec, const std::string& dir) {
 }
 
 int RunSubmit(const Args& args) {
-  if (args.size() != 1) return Fail("submit", "usage: uavfarm submit SPEC [--coordinator ADDR]");
+  if (args.size() != 1) {
+    return Fail("submit",
+                "usage: uavfarm submit SPEC [--coordinator ADDR] [--gateway ADDR] [--dry_run] "
+                "[--no_preflight]");
+  }
   absl::StatusOr<v1::SweepSpec> spec = coordinator::ReadSweepSpec(args[0]);
   if (!spec.ok()) return Fail("submit", std::string(spec.status().message()));
   OverrideClgsceDirectory(&*spec, absl::GetFlag(FLAGS_clgsce));

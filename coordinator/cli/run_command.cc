@@ -34,7 +34,9 @@ namespace uavfarm::cli {
 
 int RunRun(const Args& args) {
   if (args.size() != 1) {
-    std::fprintf(stderr, "usage: uavfarm run SPEC [--workers N] [--gateway_config FILE]\n");
+    std::fprintf(stderr,
+                 "usage: uavfarm run SPEC [--gateway_config FILE] [--dry_run] [--no_preflight] "
+                 "[--workers N] [--max_in_flight N] [--run_root DIR] [--replace]\n");
     return 2;
   }
   absl::StatusOr<v1::SweepSpec> spec = coordinator::ReadSweepSpec(args[0]);
