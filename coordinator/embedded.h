@@ -1,9 +1,11 @@
-// The embedded farm behind `uavfarm run`: gateway, coordinator and N workers as threads of one
-// process, with the journal and the LLM cache in the run's directory (runs/NAME/). The workers
-// call the coordinator's service and the gateway directly rather than over RPC (same handlers,
-// same status codes; an RPC's two thread hand-offs left each CPU of a two-worker run about a
-// tenth idle); the sweep is submitted, watched and reported over in-process gRPC. The same
-// components run as separate processes with no code change.
+// The embedded farm behind `uavfarm run`: gateway, coordinator and a worker as threads of one
+// process, with the journal and the LLM cache in the run's directory (runs/NAME/). The worker
+// keeps as many episodes in flight as the gateway admits, computing on one CPU slot per core
+// (sim_worker/worker/pull_loop.h), and calls the coordinator's service and the gateway
+// directly rather than over RPC (same handlers, same status codes; an RPC's two thread
+// hand-offs left each CPU about a tenth idle); the sweep is submitted, watched and reported
+// over in-process gRPC. Before anything runs, every profile the spec uses is checked
+// (coordinator/preflight.h). The same components run as separate processes with no code change.
 //
 // Running a spec whose sweep is already in the journal resumes it; a finished sweep is
 // re-reported from its journal without recomputation. A run directory belongs to one spec:
