@@ -70,6 +70,7 @@ absl::StatusOr<scoring::PowerPlan> PlanWithSyntheticSweeps(const v1::SweepSpec& 
       run.run_root = scratch;
       run.workers = options.workers;
       run.progress = nullptr;
+      run.replace = true;  // The scratch directory is ours: a leftover of an interrupted plan goes.
       absl::StatusOr<EmbeddedResult> result = RunEmbedded(sweep, run);
       if (!result.ok()) return result.status();
       // Per task: mean success of A minus mean success of B over the repetitions.

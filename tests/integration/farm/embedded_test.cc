@@ -138,7 +138,7 @@ TEST(SyntheticPlanTest, PowerCurveFromSyntheticSweepsIsDeterministic) {
   }
   options.scratch_dir = (std::filesystem::path(::testing::TempDir()) / "plan-b").string();
   absl::StatusOr<scoring::PowerPlan> b = PlanWithSyntheticSweeps(spec, options);
-  ASSERT_TRUE(b.ok());
+  ASSERT_TRUE(b.ok()) << b.status();
   for (size_t i = 0; i < a->curve.size(); ++i) EXPECT_EQ(a->curve[i].power, b->curve[i].power);
   // Scratch run directories are removed after each sweep.
   EXPECT_TRUE(std::filesystem::is_empty(options.scratch_dir));
