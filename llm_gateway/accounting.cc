@@ -2,9 +2,22 @@
 
 #include <algorithm>
 
+#include "absl/strings/cord.h"
+#include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "llm_gateway/log.h"
 
 namespace uavfarm::gateway {
+namespace {
+
+constexpr char kBudgetExhaustedPayload[] = "type.uavfarm.dev/budget_exhausted";
+
+}  // namespace
+
+bool IsBudgetExhausted(const absl::Status& status) {
+  return status.code() == absl::StatusCode::kResourceExhausted &&
+         status.GetPayload(kBudgetExhaustedPayload).has_value();
+}
 
 v1::ProfileStats& Accounting::Row(const std::string& profile, const std::string& sweep) {
   v1::ProfileStats& row = rows_[{profile, sweep}];
@@ -15,10 +28,24 @@ v1::ProfileStats& Accounting::Row(const std::string& profile, const std::string&
   return row;
 }
 
+absl::Status Accounting::LoadJournal() {
+  if (journal_ == nullptr) return absl::OkStatus();
+  absl::StatusOr<std::map<std::string, double>> spend = journal_->LoadSweepSpend();
+  if (!spend.ok()) return spend.status();
+  absl::MutexLock lock(&mu_);
+  for (const auto& [sweep, committed] : *spend) budgets_[sweep].spent = committed;
+  return absl::OkStatus();
+}
+
+absl::Status Accounting::Journal(const std::string& sweep, const SweepBudget& b) {
+  if (journal_ == nullptr) return absl::OkStatus();
+  return journal_->RecordSweepSpend(sweep, b.spent + b.reserved);
+}
+
 absl::Status Accounting::Reserve(const std::string& profile, const std::string& sweep,
                                  std::optional<double> budget_usd, double estimate_usd) {
   absl::MutexLock lock(&mu_);
-  SweepBudget& b = budgets_[sweep];
+  SweepBudget& b = budgets_[sweep];  // Map nodes stay put while the lock is released.
   if (b.budget == 0) b.budget = default_budget_usd_;
   if (budget_usd && *budget_usd > 0) {
     b.budget = b.budget > 0 ? std::min(b.budget, *budget_usd) : *budget_usd;
@@ -26,14 +53,30 @@ absl::Status Accounting::Reserve(const std::string& profile, const std::string& 
   v1::ProfileStats& row = Row(profile, sweep);
   row.set_budget_usd(b.budget);
   // A relative epsilon keeps exact fits (estimate == remaining) admissible despite rounding.
-  if (b.budget > 0 && b.spent + b.reserved + estimate_usd > b.budget * (1 + 1e-12)) {
+  auto fits = [&](double in_flight) {
+    return b.budget == 0 || b.spent + in_flight + estimate_usd <= b.budget * (1 + 1e-12);
+  };
+  // Waiting is bounded: every reservation in flight settles when its call ends (each call has
+  // a deadline). Refusing instead would turn away calls that fit once the others are done.
+  while (fits(0) && !fits(b.reserved)) settled_.Wait(&mu_);
+  if (!fits(0)) {
     row.set_budget_rejections(row.budget_rejections() + 1);
-    return absl::ResourceExhaustedError(absl::StrFormat(
-        "sweep '%s': budget of $%.6f would be exceeded by this call to profile '%s': spent "
-        "$%.6f, in flight up to $%.6f, this call estimated at up to $%.6f",
-        sweep, b.budget, profile, b.spent, b.reserved, estimate_usd));
+    absl::Status refused = absl::ResourceExhaustedError(absl::StrFormat(
+        "budget exhausted: sweep '%s' has spent $%.6f of its $%.6f budget; this call to "
+        "profile '%s' may cost up to $%.6f (set max_tokens to lower its worst case)",
+        sweep, b.spent, b.budget, profile, estimate_usd));
+    refused.SetPayload(kBudgetExhaustedPayload, absl::Cord(absl::StrFormat(
+                                                    "%.17g %.17g", b.spent, b.budget)));
+    return refused;
   }
   b.reserved += estimate_usd;
+  if (absl::Status s = Journal(sweep, b); !s.ok()) {
+    // Fail closed: a reservation that is not on record would not survive a restart.
+    b.reserved = std::max(0.0, b.reserved - estimate_usd);
+    settled_.SignalAll();
+    return absl::UnavailableError(
+        absl::StrCat("sweep '", sweep, "': cannot record the budget reservation: ", s.message()));
+  }
   return absl::OkStatus();
 }
 
@@ -42,6 +85,11 @@ void Accounting::Settle(const std::string& sweep, double estimate_usd, double sp
   SweepBudget& b = budgets_[sweep];
   b.reserved = std::max(0.0, b.reserved - estimate_usd);
   b.spent += spent_usd;
+  if (absl::Status s = Journal(sweep, b); !s.ok()) {
+    // The record keeps the reservation, which is at least the spend: a restart errs high.
+    LogLine(absl::StrCat("sweep '", sweep, "': cannot record the settled spend: ", s.message()));
+  }
+  settled_.SignalAll();
 }
 
 double Accounting::SpentUsd(const std::string& sweep) {

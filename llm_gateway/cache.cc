@@ -29,6 +29,10 @@ CREATE TABLE IF NOT EXISTS responses (
   finish_reason TEXT NOT NULL DEFAULT ''
 );
 CREATE INDEX IF NOT EXISTS responses_sweep ON responses(sweep_id);
+CREATE TABLE IF NOT EXISTS sweep_spend (
+  sweep_id TEXT PRIMARY KEY,
+  committed_usd REAL NOT NULL
+);
 )sql";
 
 absl::Status SqlError(sqlite3* db, absl::string_view what) {
@@ -200,6 +204,33 @@ void ResponseCache::Flush() {
 }
 
 absl::Status ResponseCache::Exec(const std::string& sql) { return ExecOn(db_, sql); }
+
+absl::StatusOr<std::map<std::string, double>> ResponseCache::LoadSweepSpend() {
+  absl::MutexLock lock(&db_mu_);
+  std::map<std::string, double> spend;
+  Statement st(db_, "SELECT sweep_id, committed_usd FROM sweep_spend");
+  if (!st.ok()) return SqlError(db_, "prepare spend list");
+  int rc;
+  while ((rc = sqlite3_step(st.get())) == SQLITE_ROW) {
+    spend[std::string(reinterpret_cast<const char*>(sqlite3_column_text(st.get(), 0)),
+                      sqlite3_column_bytes(st.get(), 0))] = sqlite3_column_double(st.get(), 1);
+  }
+  if (rc != SQLITE_DONE) return SqlError(db_, "spend list");
+  return spend;
+}
+
+absl::Status ResponseCache::RecordSweepSpend(const std::string& sweep_id, double committed_usd) {
+  absl::MutexLock lock(&db_mu_);
+  Statement st(db_,
+               "INSERT INTO sweep_spend (sweep_id, committed_usd) VALUES (?, ?) "
+               "ON CONFLICT(sweep_id) DO UPDATE SET committed_usd = excluded.committed_usd");
+  if (!st.ok()) return SqlError(db_, "prepare spend record");
+  sqlite3_bind_text(st.get(), 1, sweep_id.data(), static_cast<int>(sweep_id.size()),
+                    SQLITE_TRANSIENT);
+  sqlite3_bind_double(st.get(), 2, committed_usd);
+  if (sqlite3_step(st.get()) != SQLITE_DONE) return SqlError(db_, "spend record");
+  return absl::OkStatus();
+}
 
 absl::StatusOr<std::optional<v1::CompleteResponse>> ResponseCache::Lookup(const std::string& key) {
   Statement st(db_,

@@ -11,6 +11,10 @@
 // callers neither wait for a commit each nor pay for one each. A crash loses only the entries
 // not yet written (each costs a repeat call); Flush(), Size(), Export() and the destructor
 // write them first.
+//
+// The same file keeps each sweep's committed spend (what its calls cost plus the worst case of
+// those still in flight), written synchronously, so a budget survives a restart; an in-memory
+// cache keeps it in memory.
 #ifndef UAVFARM_LLM_GATEWAY_CACHE_H_
 #define UAVFARM_LLM_GATEWAY_CACHE_H_
 
@@ -74,6 +78,11 @@ class ResponseCache {
   absl::StatusOr<CacheImportResult> Import(const std::string& path);
 
   absl::StatusOr<int64_t> Size();
+
+  // Committed spend in USD per sweep id, as last recorded.
+  absl::StatusOr<std::map<std::string, double>> LoadSweepSpend();
+  // Records `committed_usd` as sweep `sweep_id`'s committed spend; durable on return.
+  absl::Status RecordSweepSpend(const std::string& sweep_id, double committed_usd);
 
  private:
   struct Pending {

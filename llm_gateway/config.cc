@@ -77,6 +77,9 @@ absl::Status NormalizeProfile(v1::ModelProfile* p) {
   if (p->completion_tokens_estimate() < 0) {
     return ProfileError(*p, "completion_tokens_estimate", "must be >= 0");
   }
+  if (p->max_completion_tokens() < 0) {
+    return ProfileError(*p, "max_completion_tokens", "must be >= 0");
+  }
   if (p->max_concurrency() == 0) p->set_max_concurrency(16);
   if (p->limit_window_s() == 0) p->set_limit_window_s(60);
   if (p->timeout_s() == 0) p->set_timeout_s(120);

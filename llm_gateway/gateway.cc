@@ -92,6 +92,11 @@ int64_t EstimatePromptTokens(const v1::CompleteRequest& request) {
   return tokens;
 }
 
+int64_t WorstCaseCompletionTokens(const v1::ModelProfile& profile) {
+  return profile.max_completion_tokens() > 0 ? profile.max_completion_tokens()
+                                             : kDefaultMaxCompletionTokens;
+}
+
 double CostUsd(const v1::ModelProfile& profile, int64_t prompt_tokens, int64_t completion_tokens) {
   return (static_cast<double>(prompt_tokens) * profile.usd_per_mtok_input() +
           static_cast<double>(completion_tokens) * profile.usd_per_mtok_output()) /
@@ -102,7 +107,7 @@ Gateway::Gateway(v1::GatewayConfig config, Clock* clock, std::unique_ptr<Respons
     : config_(std::move(config)),
       clock_(clock),
       cache_(std::move(cache)),
-      accounting_(config_.default_sweep_budget_usd()) {}
+      accounting_(config_.default_sweep_budget_usd(), cache_.get()) {}
 
 Gateway::~Gateway() { Shutdown(); }
 
@@ -113,6 +118,8 @@ absl::StatusOr<std::unique_ptr<Gateway>> Gateway::Create(GatewayOptions options)
   if (!cache.ok()) return cache.status();
   std::unique_ptr<Gateway> gateway(
       new Gateway(options.config, options.clock, *std::move(cache)));
+  // Spend is kept beside the cache, so a restarted gateway keeps enforcing its budgets.
+  if (absl::Status s = gateway->accounting_.LoadJournal(); !s.ok()) return s;
   for (const v1::ModelProfile& p : gateway->config_.profiles()) {
     absl::StatusOr<std::string> key = ResolveApiKey(p);
     absl::StatusOr<std::unique_ptr<Provider>> provider;
@@ -241,7 +248,11 @@ absl::StatusOr<v1::CompleteResponse> Gateway::CallProvider(Profile& profile,
   const int64_t completion_estimate =
       params.has_max_tokens() ? params.max_tokens() : config.completion_tokens_estimate();
   const int64_t token_estimate = prompt_estimate + completion_estimate;
-  const double cost_estimate = CostUsd(config, prompt_estimate, completion_estimate);
+  // The budget reserves the worst case, not the typical one: a reply may run to the model's
+  // completion limit when the request sets no max_tokens.
+  const int64_t completion_worst_case =
+      params.has_max_tokens() ? params.max_tokens() : WorstCaseCompletionTokens(config);
+  const double cost_estimate = CostUsd(config, prompt_estimate, completion_worst_case);
 
   std::optional<double> budget;
   if (request.has_sweep_budget_usd()) budget = request.sweep_budget_usd();

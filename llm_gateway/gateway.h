@@ -6,8 +6,9 @@
 // and latency on a hit) or a status whose code says what happened: NOT_FOUND (unknown
 // profile), INVALID_ARGUMENT (bad request or provider 400), PERMISSION_DENIED (provider
 // refused the key), FAILED_PRECONDITION (replay miss, naming the key), RESOURCE_EXHAUSTED
-// (sweep budget, before the call), DEADLINE_EXCEEDED, UNAVAILABLE (gave up after retries,
-// with the last error). No status, response or log line contains an API key. Thread-safe.
+// (sweep budget, before the call; IsBudgetExhausted), DEADLINE_EXCEEDED, UNAVAILABLE (gave
+// up after retries, with the last error). No status, response or log line contains an API
+// key. Thread-safe.
 #ifndef UAVFARM_LLM_GATEWAY_GATEWAY_H_
 #define UAVFARM_LLM_GATEWAY_GATEWAY_H_
 
@@ -91,6 +92,12 @@ class Gateway {
 // average about four characters per token in English and code, so bytes / 3 plus per-message
 // overhead over-estimates, which keeps the tpm limit and budgets on the safe side.
 int64_t EstimatePromptTokens(const v1::CompleteRequest& request);
+
+// Completion tokens a call without max_tokens is assumed to be able to spend, for the budget
+// reservation: the profile's max_completion_tokens, else kDefaultMaxCompletionTokens (the
+// output limit of the larger non-reasoning models; reasoning models need their own).
+inline constexpr int64_t kDefaultMaxCompletionTokens = 32768;
+int64_t WorstCaseCompletionTokens(const v1::ModelProfile& profile);
 
 // USD cost of `usage` at the profile's prices (reasoning tokens are billed as output).
 double CostUsd(const v1::ModelProfile& profile, int64_t prompt_tokens, int64_t completion_tokens);

@@ -9,6 +9,7 @@
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/time/clock.h"
+#include "llm_gateway/accounting.h"
 #include "llm_gateway/auth.h"
 #include "nlohmann/json.hpp"
 
@@ -66,6 +67,12 @@ void SendError(httplib::Response& res, const absl::Status& status) {
                  {"param", nullptr},
                  {"code", absl::StatusCodeToString(status.code())}}}};
   res.status = HttpStatusOf(status.code());
+  if (IsBudgetExhausted(status)) {
+    // Not 429: OpenAI clients retry a rate limit, and a spent budget does not come back.
+    body["error"]["code"] = "budget_exhausted";
+    res.status = 402;
+    res.set_header("x-should-retry", "false");
+  }
   res.set_content(body.dump(-1, ' ', false, json::error_handler_t::replace), "application/json");
 }
 
