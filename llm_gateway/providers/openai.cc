@@ -76,18 +76,21 @@ std::string KeySource(const v1::ModelProfile& p) {
   return "no API key configured";
 }
 
-// The provider's own error message from an OpenAI-style error body, else a prefix of the body.
-std::string ProviderMessage(const std::string& body) {
+// The provider's own error message from an OpenAI-style error body, else a prefix of the body,
+// with any part of `api_key` redacted. Redaction comes before the cut: cutting first could
+// leave a partial key the redaction no longer recognises.
+std::string ProviderMessage(const std::string& body, const std::string& api_key) {
   json parsed = json::parse(body, nullptr, /*allow_exceptions=*/false);
   if (parsed.is_object() && parsed.contains("error")) {
     const json& error = parsed["error"];
     if (error.is_object() && error.contains("message") && error["message"].is_string()) {
-      return error["message"].get<std::string>();
+      return RedactSecret(error["message"].get<std::string>(), api_key);
     }
-    if (error.is_string()) return error.get<std::string>();
+    if (error.is_string()) return RedactSecret(error.get<std::string>(), api_key);
   }
-  std::string text = body.substr(0, 300);
-  if (body.size() > 300) text += "...";
+  const std::string redacted = RedactSecret(body, api_key);
+  std::string text = redacted.substr(0, 300);
+  if (redacted.size() > 300) text += "...";
   return text.empty() ? "(empty body)" : text;
 }
 
@@ -271,7 +274,7 @@ AttemptOutcome OpenAiProvider::AttemptOnce(const ProviderCall& call, absl::Durat
     }
     return AttemptOutcome::Success(*std::move(reply));
   }
-  const std::string provider_message = RedactSecret(ProviderMessage(received.body), api_key_);
+  const std::string provider_message = ProviderMessage(received.body, api_key_);
   if (status == 401 || status == 403) {
     // The provider's text may quote part of the key; it is not passed on.
     return AttemptOutcome::Fatal(
@@ -342,7 +345,7 @@ absl::Status OpenAiProvider::Check(absl::Time deadline) {
   if (status < 200 || status >= 300) {
     return absl::UnavailableError(absl::StrCat(
         where, ": ", models_url_, " answered HTTP ", status, ": ",
-        RedactSecret(ProviderMessage(received.body), api_key_)));
+        ProviderMessage(received.body, api_key_)));
   }
   json parsed = json::parse(received.body, nullptr, /*allow_exceptions=*/false);
   if (!parsed.is_object() || !parsed.contains("data") || !parsed["data"].is_array()) {

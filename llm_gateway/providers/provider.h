@@ -129,7 +129,13 @@ class ProviderRegistry {
 // A registry with the providers built into the gateway library ("openai", "replay", "synthetic").
 ProviderRegistry DefaultProviderRegistry();
 
-// `text` with every occurrence of `secret` replaced by "[redacted]" (no-op for an empty secret).
+// `text` with every run of at least kMinRedactedRun characters that also occurs in `secret`
+// replaced by "[redacted]" (overlapping or adjacent runs become one marker); a secret shorter
+// than that is redacted where it occurs whole. Providers quote keys back cut or truncated, so
+// the whole key is not enough. No-op for an empty secret. Cost: O((text + secret) * 8) to pack the
+// 8-character windows plus a binary search among the secret's windows per text position, so a
+// 1 MB body against a 200-character key takes milliseconds.
+inline constexpr size_t kMinRedactedRun = 8;
 std::string RedactSecret(absl::string_view text, absl::string_view secret);
 
 }  // namespace uavfarm::gateway
