@@ -279,6 +279,7 @@ absl::StatusOr<v1::CompleteResponse> Gateway::CallProvider(Profile& profile,
   const int max_attempts = metered ? 1 + config.max_retries() : 1;
   const absl::Duration min_time_left = (deadline - clock_->Now()) / 10;
   absl::Status last_error;
+  std::optional<absl::Duration> last_hint;  // The provider's, from the latest failed attempt.
   absl::Duration queued;
   for (int attempt = 1; attempt <= max_attempts; ++attempt) {
     Permit permit;
@@ -301,6 +302,8 @@ absl::StatusOr<v1::CompleteResponse> Gateway::CallProvider(Profile& profile,
     }
     accounting_.InFlight(config.name(), sweep, +1);
     const absl::Time started = clock_->Now();
+    // NormalizeGatewayConfig gives every profile an attempt timeout, so a hung attempt is cut
+    // and retried instead of using up the whole call.
     absl::Time attempt_deadline = deadline;
     if (config.attempt_timeout_s() > 0) {
       attempt_deadline = std::min(deadline, started + absl::Seconds(config.attempt_timeout_s()));
@@ -337,6 +340,7 @@ absl::StatusOr<v1::CompleteResponse> Gateway::CallProvider(Profile& profile,
     if (outcome.failure == FailureKind::kRateLimited) accounting_.RateLimited(config.name(), sweep);
     if (outcome.failure == FailureKind::kServerError) accounting_.ServerError(config.name(), sweep);
     last_error = outcome.status;
+    last_hint = outcome.retry_hint;
     if (!outcome.retryable()) return outcome.status;
     if (attempt == max_attempts) break;
 
@@ -347,11 +351,13 @@ absl::StatusOr<v1::CompleteResponse> Gateway::CallProvider(Profile& profile,
       profile.limiter->PauseUntil(now + *outcome.retry_hint);
     }
     if (now + wait >= deadline) {
-      return absl::DeadlineExceededError(absl::StrCat(
+      absl::Status late = absl::DeadlineExceededError(absl::StrCat(
           "profile '", config.name(), "': the next retry would start after the deadline (",
           outcome.retry_hint ? "provider asked to wait " : "backoff ", Seconds(wait), ", ",
           Seconds(std::max(absl::ZeroDuration(), deadline - now)), " left) after ", attempt,
           " attempt(s); last error: ", last_error.message()));
+      if (outcome.retry_hint) SetRetryAfter(&late, *outcome.retry_hint);
+      return late;
     }
     accounting_.Retried(config.name(), sweep);
     LogLine(absl::StrCat("retry profile=", config.name(), " sweep=", sweep, " key=",
@@ -360,9 +366,12 @@ absl::StatusOr<v1::CompleteResponse> Gateway::CallProvider(Profile& profile,
                          outcome.status.message()));
     clock_->SleepFor(wait);
   }
-  return absl::UnavailableError(absl::StrCat("profile '", config.name(), "': gave up after ",
-                                             max_attempts, " attempts; last error: ",
-                                             last_error.message()));
+  absl::Status gave_up = absl::UnavailableError(absl::StrCat(
+      "profile '", config.name(), "': gave up after ", max_attempts,
+      " attempts; last error: ", last_error.message()));
+  // The caller learns when the provider would take calls again (the HTTP front's Retry-After).
+  if (last_hint) SetRetryAfter(&gave_up, *last_hint);
+  return gave_up;
 }
 
 v1::StatsResponse Gateway::Stats(const v1::StatsRequest& request) {

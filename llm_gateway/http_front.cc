@@ -4,6 +4,7 @@
 #include <sys/socket.h>
 
 #include <cmath>
+#include <optional>
 #include <utility>
 
 #include "absl/strings/numbers.h"
@@ -11,6 +12,7 @@
 #include "absl/time/clock.h"
 #include "llm_gateway/accounting.h"
 #include "llm_gateway/auth.h"
+#include "llm_gateway/retry.h"
 #include "nlohmann/json.hpp"
 
 namespace uavfarm::gateway {
@@ -74,6 +76,45 @@ void SendError(httplib::Response& res, const absl::Status& status) {
     res.set_header("x-should-retry", "false");
   }
   res.set_content(body.dump(-1, ' ', false, json::error_handler_t::replace), "application/json");
+}
+
+// The caller's own timeout, which the OpenAI SDKs send as `x-stainless-timeout` (seconds, may be
+// fractional); nullopt when absent or not a positive number (the header is advisory, so a bad
+// value does not fail the call).
+std::optional<absl::Duration> CallerTimeout(const httplib::Request& req) {
+  const std::string value = req.get_header_value("x-stainless-timeout");
+  double seconds = 0;
+  if (value.empty() || !absl::SimpleAtod(value, &seconds) || !std::isfinite(seconds) ||
+      seconds <= 0) {
+    return std::nullopt;
+  }
+  return absl::Seconds(seconds);
+}
+
+// A failed completion. The gateway has already retried what was worth retrying (or the error
+// is final), so the response tells OpenAI SDKs not to retry (`x-should-retry: false`, which
+// they honour over the status code) and passes on the provider's last "not before" as
+// Retry-After / retry-after-ms. Only a shutting-down gateway (CANCELLED) leaves the SDK's own
+// policy alone. A deadline error says when the caller's timeout was the deadline.
+void SendCallError(httplib::Response& res, const absl::Status& status,
+                   std::optional<absl::Duration> caller_timeout) {
+  absl::Status shown = status;
+  if (status.code() == absl::StatusCode::kDeadlineExceeded && caller_timeout) {
+    shown = absl::DeadlineExceededError(absl::StrCat(
+        status.message(), " (the caller's deadline: x-stainless-timeout ",
+        absl::FormatDuration(*caller_timeout), ")"));
+  }
+  SendError(res, shown);
+  if (status.code() != absl::StatusCode::kCancelled && !res.has_header("x-should-retry")) {
+    res.set_header("x-should-retry", "false");
+  }
+  if (std::optional<absl::Duration> wait = RetryAfterOf(status)) {
+    // Retry-After takes whole seconds; rounded up so it is still a "not before".
+    res.set_header("Retry-After",
+                   std::to_string(absl::ToInt64Seconds(absl::Ceil(*wait, absl::Seconds(1)))));
+    res.set_header("retry-after-ms",
+                   std::to_string(absl::ToInt64Milliseconds(absl::Ceil(*wait, absl::Milliseconds(1)))));
+  }
 }
 
 // "content" may be a string or an array of parts; text parts are concatenated.
@@ -309,8 +350,12 @@ void HttpFront::Route() {
         req.get_header_value("X-Uavfarm-Sweep-Id"),
         req.get_header_value("X-Uavfarm-Sweep-Budget-Usd"), &stream);
     if (!request.ok()) return SendError(res, request.status());
-    absl::StatusOr<v1::CompleteResponse> reply = gateway_->Complete(*request);
-    if (!reply.ok()) return SendError(res, reply.status());
+    // The caller's timeout bounds the call, as a gRPC deadline does on the other front.
+    const std::optional<absl::Duration> caller_timeout = CallerTimeout(req);
+    const absl::Time caller_deadline =
+        caller_timeout ? absl::Now() + *caller_timeout : absl::InfiniteFuture();
+    absl::StatusOr<v1::CompleteResponse> reply = gateway_->Complete(*request, caller_deadline);
+    if (!reply.ok()) return SendCallError(res, reply.status(), caller_timeout);
 
     const std::string id = absl::StrCat("chatcmpl-", reply->cache_key().substr(0, 24));
     const int64_t created = absl::ToUnixSeconds(absl::Now());

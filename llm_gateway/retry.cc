@@ -4,7 +4,9 @@
 #include <cmath>
 
 #include "absl/strings/ascii.h"
+#include "absl/strings/cord.h"
 #include "absl/strings/numbers.h"
+#include "absl/strings/str_cat.h"
 
 namespace uavfarm::gateway {
 namespace {
@@ -83,6 +85,23 @@ std::optional<absl::Duration> RetryHintFromHeaders(const HeaderMap& headers, abs
     TakeMax(&hint, Header(headers, "x-ratelimit-reset-tokens", ParseResetDuration));
   }
   return hint;
+}
+
+namespace {
+constexpr char kRetryAfterPayload[] = "type.uavfarm.dev/gateway.retry_after_s";
+}  // namespace
+
+void SetRetryAfter(absl::Status* status, absl::Duration wait) {
+  if (status->ok()) return;
+  status->SetPayload(kRetryAfterPayload,
+                     absl::Cord(absl::StrCat(absl::ToDoubleSeconds(
+                         std::max(absl::ZeroDuration(), wait)))));
+}
+
+std::optional<absl::Duration> RetryAfterOf(const absl::Status& status) {
+  const auto payload = status.GetPayload(kRetryAfterPayload);  // absl::optional here.
+  if (!payload) return std::nullopt;
+  return NonNegativeSeconds(std::string(*payload));
 }
 
 uint64_t BackoffSeed(const std::string& hex_cache_key) {

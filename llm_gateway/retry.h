@@ -14,6 +14,7 @@
 #include <random>
 #include <string>
 
+#include "absl/status/status.h"
 #include "absl/strings/string_view.h"
 #include "absl/time/time.h"
 
@@ -34,6 +35,11 @@ std::optional<absl::Duration> ParseResetDuration(absl::string_view value);
 // (both when the headers do not say). Takes the largest: each of them is a "not before".
 std::optional<absl::Duration> RetryHintFromHeaders(const HeaderMap& headers, absl::Time now,
                                                    bool rate_limited);
+
+// The provider's last "not before" carried on a final error (a status payload), so a front can
+// pass it on (the HTTP front as Retry-After) without parsing messages.
+void SetRetryAfter(absl::Status* status, absl::Duration wait);
+std::optional<absl::Duration> RetryAfterOf(const absl::Status& status);
 
 // The jitter seed for a call: the first 64 bits of its hex cache key.
 uint64_t BackoffSeed(const std::string& hex_cache_key);

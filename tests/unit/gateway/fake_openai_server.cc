@@ -56,7 +56,7 @@ FakeOpenAiServer::FakeOpenAiServer() : server_(std::make_unique<httplib::Server>
           body = json{{"error", {{"message", "Incorrect API key provided: " +
                                                  record.authorization}}}}.dump();
         }
-        res.set_content(body, "application/json");
+        res.set_content(body, step.content_type.c_str());
         break;
       }
       case FakeStep::Kind::kMalformed:
@@ -161,6 +161,11 @@ FakeStep FakeOpenAiServer::NextStep() {
 std::vector<RecordedRequest> FakeOpenAiServer::requests() {
   absl::MutexLock lock(&mu_);
   return requests_;
+}
+
+int FakeOpenAiServer::arrivals() {
+  absl::MutexLock lock(&mu_);
+  return static_cast<int>(served_);
 }
 
 int FakeOpenAiServer::request_count() {

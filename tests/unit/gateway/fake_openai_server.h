@@ -38,6 +38,7 @@ struct FakeStep {
   int64_t reasoning_tokens = 0;
   std::string finish_reason = "stop";        // For kSuccess; "" sends null.
   bool echo_authorization = false;           // Put the Authorization header in the body.
+  std::string content_type = "application/json";  // For kHttpError.
 
   static FakeStep Success(std::string content = "") {
     FakeStep s;
@@ -51,6 +52,15 @@ struct FakeStep {
     s.status = status;
     s.body = "{\"error\":{\"message\":\"" + message + "\",\"type\":\"test\"}}";
     s.headers = std::move(headers);
+    return s;
+  }
+  // An error whose body is sent as is (an HTML page, a proxy's plain text, ...).
+  static FakeStep Raw(int status, std::string body, std::string content_type = "text/plain") {
+    FakeStep s;
+    s.kind = Kind::kHttpError;
+    s.status = status;
+    s.body = std::move(body);
+    s.content_type = std::move(content_type);
     return s;
   }
   static FakeStep Malformed() {
@@ -90,6 +100,8 @@ class FakeOpenAiServer {
   void SetDefault(FakeStep step);
   std::vector<RecordedRequest> requests();
   int request_count();
+  // Requests that arrived, counted on arrival: a slow step is recorded only once answered.
+  int arrivals();
 
  private:
   FakeStep NextStep();

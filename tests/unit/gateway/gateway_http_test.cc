@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <map>
 #include <thread>
 #include <vector>
 
@@ -797,6 +798,166 @@ TEST_F(GatewayHttpTest, KeyNeverAppearsInLogsErrorsOrResponses) {
   ASSERT_GE(fake_.request_count(), 3);
   EXPECT_THAT(fake_.requests()[0].authorization, HasSubstr(kSecret));
   EXPECT_FALSE(Log().empty());
+}
+
+// ---- Retries that do not multiply, and keys quoted back in part ----
+
+struct HttpResultWithHeaders {
+  long status = 0;
+  std::string body;
+  std::map<std::string, std::string> headers;  // Lower-cased names.
+};
+
+HttpResultWithHeaders CurlWithHeaders(const std::string& url, const std::string& body,
+                                      const std::vector<std::string>& headers) {
+  HttpResultWithHeaders result;
+  CURL* curl = curl_easy_init();
+  curl_slist* list = nullptr;
+  for (const std::string& h : headers) list = curl_slist_append(list, h.c_str());
+  curl_easy_setopt(curl, CURLOPT_URL, url.c_str());
+  curl_easy_setopt(curl, CURLOPT_POSTFIELDS, body.c_str());
+  curl_easy_setopt(curl, CURLOPT_HTTPHEADER, list);
+  curl_easy_setopt(curl, CURLOPT_TIMEOUT, 30L);
+  curl_easy_setopt(curl, CURLOPT_WRITEFUNCTION,
+                   +[](char* d, size_t s, size_t n, void* u) {
+                     static_cast<std::string*>(u)->append(d, s * n);
+                     return s * n;
+                   });
+  curl_easy_setopt(curl, CURLOPT_WRITEDATA, &result.body);
+  curl_easy_setopt(curl, CURLOPT_HEADERFUNCTION,
+                   +[](char* d, size_t s, size_t n, void* u) {
+                     const std::string line(d, s * n);
+                     const size_t colon = line.find(':');
+                     if (colon != std::string::npos) {
+                       std::string name = line.substr(0, colon);
+                       std::transform(name.begin(), name.end(), name.begin(), ::tolower);
+                       std::string value = line.substr(colon + 1);
+                       while (!value.empty() && (value.front() == ' ')) value.erase(0, 1);
+                       while (!value.empty() && (value.back() == '\r' || value.back() == '\n')) {
+                         value.pop_back();
+                       }
+                       (*static_cast<std::map<std::string, std::string>*>(u))[name] = value;
+                     }
+                     return s * n;
+                   });
+  curl_easy_setopt(curl, CURLOPT_HEADERDATA, &result.headers);
+  if (curl_easy_perform(curl) == CURLE_OK) {
+    curl_easy_getinfo(curl, CURLINFO_RESPONSE_CODE, &result.status);
+  }
+  curl_slist_free_all(list);
+  curl_easy_cleanup(curl);
+  return result;
+}
+
+std::string ChatUrl(const GatewayServer& server) {
+  return absl::StrCat("http://127.0.0.1:", server.http_port(), "/v1/chat/completions");
+}
+
+// The first run of kMinRedactedRun characters of `key` that occurs in `text`, or "".
+std::string LeakedRun(const std::string& text, const std::string& key) {
+  for (size_t i = 0; i + kMinRedactedRun <= key.size(); ++i) {
+    const std::string run = key.substr(i, kMinRedactedRun);
+    if (absl::StrContains(text, run)) return run;
+  }
+  return "";
+}
+
+TEST_F(GatewayHttpTest, HungUpstreamIsCutByTheDefaultAttemptTimeoutAndRetried) {
+  v1::ModelProfile p = FakeProfile(fake_);
+  p.set_timeout_s(1.2);  // attempt_timeout_s unset: half of it, 0.6 s.
+  fake_.SetDefault(FakeStep::Slow(absl::Seconds(2)));
+  auto gateway = MakeGateway({p});
+  absl::StatusOr<v1::CompleteResponse> r = gateway->Complete(Req("hang"));
+  EXPECT_EQ(r.status().code(), absl::StatusCode::kDeadlineExceeded) << r.status();
+  EXPECT_THAT(r.status().message(), HasSubstr("no response from"));
+  // The first attempt was cut and retried; the second ran into the call's deadline.
+  EXPECT_EQ(fake_.arrivals(), 2);
+  std::string retries;
+  for (const std::string& line : Log()) {
+    if (absl::StartsWith(line, "retry ")) retries += line + "\n";
+  }
+  EXPECT_THAT(retries, HasSubstr("attempt=1"));
+  EXPECT_THAT(retries, HasSubstr("no response from"));
+}
+
+TEST_F(GatewayHttpTest, TheSdksTimeoutHeaderIsTheCallersDeadline) {
+  fake_.SetDefault(FakeStep::Slow(absl::Seconds(3)));
+  auto server = StartServer(fake_, "");  // timeout_s 10: attempts of 5 s.
+  ASSERT_NE(server, nullptr);
+  const absl::Time start = absl::Now();
+  HttpResultWithHeaders r = CurlWithHeaders(
+      ChatUrl(*server), kChatBody, {"Content-Type: application/json", "x-stainless-timeout: 1"});
+  EXPECT_GE(absl::Now() - start, absl::Milliseconds(900));
+  ASSERT_EQ(r.status, 504) << r.body;
+  const std::string message = nlohmann::json::parse(r.body)["error"]["message"];
+  EXPECT_THAT(message, HasSubstr("deadline"));
+  EXPECT_THAT(message, HasSubstr("x-stainless-timeout 1s"));
+  EXPECT_EQ(r.headers["x-should-retry"], "false");
+  // Only one attempt fits in the caller's second.
+  EXPECT_EQ(fake_.arrivals(), 1);
+}
+
+TEST_F(GatewayHttpTest, FinalErrorsTellTheSdkNotToRetryAndPassOnTheProvidersHint) {
+  fake_.SetDefault(FakeStep::Error(429, "slow down", {{"retry-after-ms", "50"}}));
+  auto server = StartServer(fake_, "");  // max_retries 3.
+  ASSERT_NE(server, nullptr);
+  HttpResultWithHeaders limited =
+      CurlWithHeaders(ChatUrl(*server), kChatBody, {"Content-Type: application/json"});
+  EXPECT_EQ(limited.status, 503) << limited.body;
+  EXPECT_THAT(limited.body, HasSubstr("gave up after 4 attempts"));
+  EXPECT_EQ(limited.headers["x-should-retry"], "false");
+  EXPECT_EQ(limited.headers["retry-after"], "1");  // Whole seconds, rounded up.
+  EXPECT_EQ(limited.headers["retry-after-ms"], "50");
+  EXPECT_EQ(fake_.arrivals(), 4);
+
+  fake_.SetDefault(FakeStep::Error(502, "upstream gone"));
+  HttpResultWithHeaders gone =
+      CurlWithHeaders(ChatUrl(*server), kChatBody, {"Content-Type: application/json"});
+  EXPECT_EQ(gone.status, 503) << gone.body;
+  EXPECT_EQ(gone.headers["x-should-retry"], "false");
+  EXPECT_EQ(gone.headers.count("retry-after"), 0) << "the provider gave no hint";
+  EXPECT_EQ(fake_.arrivals(), 8);
+}
+
+TEST_F(GatewayHttpTest, NoPartOfTheKeyInAPlainTextErrorBodyReachesTheCallerOrTheLog) {
+  const std::string key = kSecret;
+  // The key starts just before the 300-character cut, and a body quoting only a slice of it.
+  const std::string near_cut = std::string(290, '.') + key + " was rejected";
+  const std::string slice = "proxy: token " + key.substr(5, 20) + " unknown";
+  auto server = StartServer(fake_, "");
+  ASSERT_NE(server, nullptr);
+  std::vector<std::string> seen;
+  for (const std::string& body : {near_cut, slice}) {
+    fake_.SetDefault(FakeStep::Raw(500, body));
+    HttpResultWithHeaders r =
+        CurlWithHeaders(ChatUrl(*server), kChatBody, {"Content-Type: application/json"});
+    EXPECT_EQ(r.status, 503) << r.body;
+    EXPECT_THAT(r.body, HasSubstr("[redacted]"));
+    seen.push_back(r.body);
+    absl::StatusOr<v1::CompleteResponse> direct = server->gateway().Complete(Req(body));
+    ASSERT_FALSE(direct.ok());
+    seen.push_back(std::string(direct.status().message()));
+  }
+  EXPECT_THAT(seen[0], HasSubstr(std::string(100, '.'))) << "the body's text is passed on";
+  for (const std::string& line : Log()) seen.push_back(line);
+  for (const std::string& text : seen) EXPECT_EQ(LeakedRun(text, key), "") << text;
+}
+
+TEST(RedactSecret, RedactsEveryRunOfEightOrMoreCharactersOfTheKey) {
+  const std::string key = "sk-proj-ABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789";
+  EXPECT_EQ(RedactSecret("key " + key + " end", key), "key [redacted] end");
+  EXPECT_EQ(RedactSecret("got " + key.substr(10, 20) + ".", key), "got [redacted].");
+  EXPECT_EQ(RedactSecret("got " + key.substr(10, 8) + ".", key), "got [redacted].");
+  // Seven characters of the key are ordinary text.
+  EXPECT_EQ(RedactSecret("got " + key.substr(10, 7) + ".", key), "got " + key.substr(10, 7) + ".");
+  // Two slices from different places of the key, side by side, become one marker.
+  EXPECT_EQ(RedactSecret(key.substr(30, 9) + key.substr(2, 12) + "!", key), "[redacted]!");
+  EXPECT_EQ(RedactSecret("a " + key.substr(0, 9) + " b " + key.substr(20, 9), key),
+            "a [redacted] b [redacted]");
+  // A key shorter than the run length is redacted where it occurs whole.
+  EXPECT_EQ(RedactSecret("x abc123 abc12", "abc123"), "x [redacted] abc12");
+  EXPECT_EQ(RedactSecret("anything", ""), "anything");
+  EXPECT_EQ(RedactSecret("", key), "");
 }
 
 }  // namespace
