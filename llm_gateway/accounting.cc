@@ -70,6 +70,9 @@ absl::Status Accounting::Reserve(const std::string& profile, const std::string& 
     return refused;
   }
   b.reserved += estimate_usd;
+  // A free call (the synthetic model, a local server without prices) changes no spend: no
+  // write, so unpriced sweeps pay nothing for the record.
+  if (estimate_usd <= 0) return absl::OkStatus();
   if (absl::Status s = Journal(sweep, b); !s.ok()) {
     // Fail closed: a reservation that is not on record would not survive a restart.
     b.reserved = std::max(0.0, b.reserved - estimate_usd);
@@ -85,6 +88,10 @@ void Accounting::Settle(const std::string& sweep, double estimate_usd, double sp
   SweepBudget& b = budgets_[sweep];
   b.reserved = std::max(0.0, b.reserved - estimate_usd);
   b.spent += spent_usd;
+  if (estimate_usd <= 0 && spent_usd <= 0) {
+    settled_.SignalAll();
+    return;
+  }
   if (absl::Status s = Journal(sweep, b); !s.ok()) {
     // The record keeps the reservation, which is at least the spend: a restart errs high.
     LogLine(absl::StrCat("sweep '", sweep, "': cannot record the settled spend: ", s.message()));
