@@ -1,6 +1,5 @@
 #include "llm_gateway/config.h"
 
-#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
@@ -85,8 +84,8 @@ absl::Status NormalizeProfile(v1::ModelProfile* p) {
   if (p->limit_window_s() == 0) p->set_limit_window_s(60);
   if (p->timeout_s() == 0) p->set_timeout_s(120);
   // A hung attempt must not use up the whole call: by default an attempt gets half the call's
-  // time (so one retry fits), at most a minute. Profiles of slow reasoning models set it higher.
-  if (p->attempt_timeout_s() == 0) p->set_attempt_timeout_s(std::min(60.0, p->timeout_s() / 2));
+  // time, so one retry fits. Not capped: a long timeout_s says this profile's calls are slow.
+  if (p->attempt_timeout_s() == 0) p->set_attempt_timeout_s(p->timeout_s() / 2);
   if (p->max_retries() == 0) p->set_max_retries(4);
   if (p->max_retries() < 0) p->set_max_retries(0);
   if (p->backoff_initial_s() == 0) p->set_backoff_initial_s(0.5);

@@ -21,15 +21,15 @@ TEST(Config, ExampleConfigLoadsWithDefaults) {
   EXPECT_EQ(EffectiveCacheMode(*c, local), v1::CACHE_READ_WRITE);
 }
 
-TEST(Config, AnAttemptGetsHalfTheCallAtMostAMinuteUnlessTheProfileSays) {
+TEST(Config, AnAttemptGetsHalfTheCallUnlessTheProfileSays) {
   absl::StatusOr<v1::GatewayConfig> c = ParseGatewayConfig(
       "profiles { name: \"a\" provider: \"replay\" }\n"
-      "profiles { name: \"b\" provider: \"replay\" timeout_s: 10 }\n"
+      "profiles { name: \"b\" provider: \"replay\" timeout_s: 600 }\n"
       "profiles { name: \"c\" provider: \"replay\" timeout_s: 10 attempt_timeout_s: 9 }\n",
       "x");
   ASSERT_TRUE(c.ok()) << c.status();
   EXPECT_EQ(c->profiles(0).attempt_timeout_s(), 60);  // timeout_s defaults to 120.
-  EXPECT_EQ(c->profiles(1).attempt_timeout_s(), 5);
+  EXPECT_EQ(c->profiles(1).attempt_timeout_s(), 300);
   EXPECT_EQ(c->profiles(2).attempt_timeout_s(), 9);
 }
 
