@@ -118,9 +118,11 @@ wait_for 30 probe --address=127.0.0.1:7490 --service=uavfarm.v1.Coordinator \
 wait_for 30 probe --address=127.0.0.1:7491 --service=uavfarm.v1.LlmGateway \
   || fail "gateway not SERVING"
 
+# At most two episodes in flight per worker, so both share every sweep: an unbounded window
+# lets whichever worker grows first lease a sweep this small whole.
 start_worker() {  # ns, id, farm address
   ip netns exec "$1" "$bin/uavfarm-worker" --worker_id="$2" --coordinator="$3:7411" \
-    --gateway="$3:7412" --auth_token_file="$work/token" --tls_ca="$work/certs/ca.crt" \
+    --gateway="$3:7412" --auth_token_file="$work/token" --tls_ca="$work/certs/ca.crt" --slots=2 \
     --heartbeat=0.5 --rpc_timeout=2 --max_backoff=1 --log_episodes \
     --health_listen=127.0.0.1:7490 > /dev/null 2> "$work/$2.log" &
   pids+=("$!")
