@@ -11,7 +11,9 @@ endif()
 
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
-option(UAVFARM_BUILD_TESTS "Build tests and benchmarks" ON)
+# Off for a user's build (the binaries only); scripts/test and the debug, asan and fuzz presets
+# turn it on.
+option(UAVFARM_BUILD_TESTS "Build tests and benchmarks" OFF)
 option(UAVFARM_FUZZ "Build libFuzzer targets (needs clang)" OFF)
 
 find_package(Threads REQUIRED)
