@@ -1,5 +1,5 @@
 # base: what every component shares, depending on nothing of ours.
-add_library(uavfarm_base utf8.cc)
+add_library(uavfarm_base utf8.cc file.cc)
 uavfarm_target(uavfarm_base)
 target_link_libraries(uavfarm_base PUBLIC absl::strings)
 
