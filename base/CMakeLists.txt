@@ -51,3 +51,6 @@ function(uavfarm_embed_files)
     COMMENT "${E_COMMENT}"
     VERBATIM)
 endfunction()
+
+# RPC plumbing (gRPC): a target of its own, so what links only the pure base stays free of gRPC.
+add_subdirectory(rpc)

@@ -21,7 +21,7 @@ add_library(uavfarm_coordinator
   svg_png.cc)
 uavfarm_target(uavfarm_coordinator)
 target_link_libraries(uavfarm_coordinator PUBLIC
-  uavfarm_protos uavfarm_base_proto uavfarm_datasets uavfarm_scoring uavfarm_episode uavfarm_rpc
+  uavfarm_protos uavfarm_base_proto uavfarm_datasets uavfarm_scoring uavfarm_episode uavfarm_base_rpc
   gRPC::grpc++ SQLite::SQLite3 OpenSSL::Crypto nlohmann_json::nlohmann_json absl::flat_hash_set absl::status absl::statusor absl::strings absl::synchronization absl::time)
 target_link_libraries(uavfarm_coordinator PRIVATE PkgConfig::RSVG)
 

@@ -19,8 +19,8 @@
 #include "coordinator/finisher.h"
 #include "coordinator/metrics.h"
 #include "coordinator/server.h"
-#include "sim_worker/worker/env_flags.h"
-#include "sim_worker/worker/rpc_security.h"
+#include "base/rpc/env_flags.h"
+#include "base/rpc/rpc_security.h"
 
 ABSL_FLAG(std::string, listen, "127.0.0.1:7411", "Address to serve on (host:port; port 0 = any)");
 ABSL_FLAG(std::string, health_listen, "",
@@ -69,16 +69,16 @@ int main(int argc, char** argv) {
       "uavfarm-coordinator [--listen ADDR] [--journal FILE] [--auth_token_file F] "
       "[--tls_cert C --tls_key K]");
   std::vector<std::string> from_env;
-  if (absl::Status s = uavfarm::worker::ApplyEnvironmentToFlags("UAVFARM_", &from_env); !s.ok()) {
+  if (absl::Status s = uavfarm::rpc::ApplyEnvironmentToFlags("UAVFARM_", &from_env); !s.ok()) {
     return Fail(s);
   }
   uavfarm::SetVersionFlag("uavfarm-coordinator");
   absl::ParseCommandLine(argc, argv);
 
-  absl::StatusOr<std::string> token = uavfarm::worker::ResolveBearerToken(
+  absl::StatusOr<std::string> token = uavfarm::rpc::ResolveBearerToken(
       absl::GetFlag(FLAGS_auth_token_env), absl::GetFlag(FLAGS_auth_token_file));
   if (!token.ok()) return Fail(token.status());
-  uavfarm::worker::RpcServerOptions rpc;
+  uavfarm::rpc::RpcServerOptions rpc;
   rpc.listen = absl::GetFlag(FLAGS_listen);
   rpc.health_listen = absl::GetFlag(FLAGS_health_listen);
   rpc.security.bearer_token = *token;
@@ -120,7 +120,7 @@ int main(int argc, char** argv) {
   std::fprintf(stderr,
                "uavfarm-coordinator: serving on %s (%s, %s), journal %s, lease ttl %gs%s%s%s%s\n",
                (*server)->address().c_str(),
-               uavfarm::worker::TlsEnabled(rpc.security)
+               uavfarm::rpc::TlsEnabled(rpc.security)
                    ? (rpc.security.tls_client_ca_file.empty() ? "tls" : "mutual tls")
                    : "plaintext",
                token->empty() ? "no token" : "bearer token required",

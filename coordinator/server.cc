@@ -3,7 +3,7 @@
 #include <utility>
 
 #include "absl/strings/str_cat.h"
-#include "sim_worker/worker/rpc_security.h"
+#include "base/rpc/rpc_security.h"
 
 namespace uavfarm::coordinator {
 namespace {
@@ -35,20 +35,20 @@ class GuardedCoordinator final : public v1::Coordinator::Service {
 
  private:
   CoordinatorService* inner_;
-  worker::CallGuard guard_;
+  rpc::CallGuard guard_;
 };
 
 }  // namespace
 
 absl::StatusOr<std::unique_ptr<CoordinatorServer>> CoordinatorServer::Start(
     const std::string& journal_path, const std::string& listen, CoordinatorOptions options) {
-  worker::RpcServerOptions rpc;
+  rpc::RpcServerOptions rpc;
   rpc.listen = listen;
   return Start(journal_path, rpc, std::move(options));
 }
 
 absl::StatusOr<std::unique_ptr<CoordinatorServer>> CoordinatorServer::Start(
-    const std::string& journal_path, const worker::RpcServerOptions& rpc,
+    const std::string& journal_path, const rpc::RpcServerOptions& rpc,
     CoordinatorOptions options) {
   std::unique_ptr<CoordinatorServer> server(new CoordinatorServer);
   absl::StatusOr<std::unique_ptr<Journal>> journal = Journal::Open(journal_path);
@@ -60,10 +60,10 @@ absl::StatusOr<std::unique_ptr<CoordinatorServer>> CoordinatorServer::Start(
 
   server->guarded_ =
       std::make_unique<GuardedCoordinator>(server->service_.get(), rpc.security.bearer_token);
-  worker::RpcServerOptions serve = rpc;
+  rpc::RpcServerOptions serve = rpc;
   serve.health_names.push_back("uavfarm.v1.Coordinator");
-  absl::StatusOr<std::unique_ptr<worker::RpcServer>> running =
-      worker::RpcServer::Start(serve, {server->guarded_.get()});
+  absl::StatusOr<std::unique_ptr<rpc::RpcServer>> running =
+      rpc::RpcServer::Start(serve, {server->guarded_.get()});
   if (!running.ok()) return running.status();
   server->rpc_ = *std::move(running);
   return server;

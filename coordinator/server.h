@@ -2,7 +2,7 @@
 //
 // Used by the `uavfarm-coordinator` binary, by the embedded `uavfarm run` and by tests. Start
 // with port 0 to let the kernel pick a free port; address() then says which. The server also
-// answers gRPC health checking and reflection (see sim_worker/worker/rpc_server.h); with a
+// answers gRPC health checking and reflection (see base/rpc/rpc_server.h); with a
 // bearer token every Coordinator call must carry it (UNAUTHENTICATED otherwise, logged with
 // the peer). The journal stays open until the server is destroyed; closing it checkpoints the
 // SQLite WAL into the journal file.
@@ -15,7 +15,7 @@
 #include "absl/status/statusor.h"
 #include "coordinator/journal.h"
 #include "coordinator/service.h"
-#include "sim_worker/worker/rpc_server.h"
+#include "base/rpc/rpc_server.h"
 
 namespace uavfarm::coordinator {
 
@@ -26,7 +26,7 @@ class CoordinatorServer {
       const std::string& journal_path, const std::string& listen, CoordinatorOptions options);
   // The same with TLS, a bearer token and a health-only port (`rpc`).
   static absl::StatusOr<std::unique_ptr<CoordinatorServer>> Start(
-      const std::string& journal_path, const worker::RpcServerOptions& rpc,
+      const std::string& journal_path, const rpc::RpcServerOptions& rpc,
       CoordinatorOptions options);
   ~CoordinatorServer();
 
@@ -45,7 +45,7 @@ class CoordinatorServer {
   std::unique_ptr<Journal> journal_;
   std::unique_ptr<CoordinatorService> service_;
   std::unique_ptr<grpc::Service> guarded_;  // service_ behind the bearer-token check.
-  std::unique_ptr<worker::RpcServer> rpc_;
+  std::unique_ptr<rpc::RpcServer> rpc_;
   bool shut_down_ = false;
 };
 

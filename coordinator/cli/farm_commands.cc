@@ -19,7 +19,7 @@
 #include "coordinator/report.h"
 #include "coordinator/spec.h"
 #include "llm_gateway/config.h"
-#include "sim_worker/worker/rpc_security.h"
+#include "base/rpc/rpc_security.h"
 #include "grpcpp/create_channel.h"
 #include "uavfarm/v1/farm.grpc.pb.h"
 #include "uavfarm/v1/llm.grpc.pb.h"
@@ -55,8 +55,8 @@ namespace {
 // A stub for the coordinator, with the farm's token and TLS when the flags ask for them;
 // nullptr after printing why when they cannot be read.
 std::unique_ptr<v1::Coordinator::Stub> Connect(const char* command) {
-  worker::ClientSecurity security;
-  absl::StatusOr<std::string> token = worker::ResolveBearerToken(
+  rpc::ClientSecurity security;
+  absl::StatusOr<std::string> token = rpc::ResolveBearerToken(
       absl::GetFlag(FLAGS_auth_token_env), absl::GetFlag(FLAGS_auth_token_file));
   if (!token.ok()) {
     std::fprintf(stderr, "uavfarm %s: %s\n", command, std::string(token.status().message()).c_str());
@@ -66,7 +66,7 @@ std::unique_ptr<v1::Coordinator::Stub> Connect(const char* command) {
   security.tls_ca_file = absl::GetFlag(FLAGS_tls_ca);
   security.tls = absl::GetFlag(FLAGS_tls) || !security.tls_ca_file.empty();
   absl::StatusOr<std::shared_ptr<grpc::Channel>> channel =
-      worker::MakeChannel(absl::GetFlag(FLAGS_coordinator), security);
+      rpc::MakeChannel(absl::GetFlag(FLAGS_coordinator), security);
   if (!channel.ok()) {
     std::fprintf(stderr, "uavfarm %s: %s\n", command,
                  std::string(channel.status().message()).c_str());
@@ -78,15 +78,15 @@ std::unique_ptr<v1::Coordinator::Stub> Connect(const char* command) {
 // Asks the farm's gateway whether each of the spec's profiles can serve, with the token and
 // TLS settings used for the coordinator.
 absl::Status PreflightOverRpc(const v1::SweepSpec& spec) {
-  worker::ClientSecurity security;
-  absl::StatusOr<std::string> token = worker::ResolveBearerToken(
+  rpc::ClientSecurity security;
+  absl::StatusOr<std::string> token = rpc::ResolveBearerToken(
       absl::GetFlag(FLAGS_auth_token_env), absl::GetFlag(FLAGS_auth_token_file));
   if (!token.ok()) return token.status();
   security.bearer_token = *token;
   security.tls_ca_file = absl::GetFlag(FLAGS_tls_ca);
   security.tls = absl::GetFlag(FLAGS_tls) || !security.tls_ca_file.empty();
   const std::string address = absl::GetFlag(FLAGS_gateway);
-  absl::StatusOr<std::shared_ptr<grpc::Channel>> channel = worker::MakeChannel(address, security);
+  absl::StatusOr<std::shared_ptr<grpc::Channel>> channel = rpc::MakeChannel(address, security);
   if (!channel.ok()) return channel.status();
   auto stub = v1::LlmGateway::NewStub(*channel);
   return coordinator::PreflightProfiles(spec, [&](const std::string& profile) -> absl::Status {

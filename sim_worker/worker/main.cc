@@ -26,12 +26,12 @@
 #include "absl/time/time.h"
 #include "base/version.h"
 #include "sim_worker/episode/closed_loop.h"
-#include "sim_worker/worker/env_flags.h"
+#include "base/rpc/env_flags.h"
 #include "sim_worker/worker/execute_service.h"
 #include "sim_worker/worker/in_flight_window.h"
 #include "sim_worker/worker/pull_loop.h"
-#include "sim_worker/worker/rpc_security.h"
-#include "sim_worker/worker/rpc_server.h"
+#include "base/rpc/rpc_security.h"
+#include "base/rpc/rpc_server.h"
 
 ABSL_FLAG(std::string, coordinator, "127.0.0.1:7411", "Coordinator address (host:port)");
 ABSL_FLAG(std::string, gateway, "127.0.0.1:7412", "LLM gateway gRPC address (host:port)");
@@ -69,7 +69,7 @@ ABSL_FLAG(std::string, tls_server_name, "",
 
 namespace {
 
-using uavfarm::worker::ClientSecurity;
+using uavfarm::rpc::ClientSecurity;
 
 int Fail(const absl::Status& status) {
   std::fprintf(stderr, "uavfarm-worker: %s\n", std::string(status.message()).c_str());
@@ -90,7 +90,7 @@ class GuardedExecute final : public uavfarm::v1::SimWorker::Service {
 
  private:
   uavfarm::worker::ExecuteService inner_;
-  uavfarm::worker::CallGuard guard_;
+  uavfarm::rpc::CallGuard guard_;
 };
 
 }  // namespace
@@ -98,7 +98,7 @@ class GuardedExecute final : public uavfarm::v1::SimWorker::Service {
 int main(int argc, char** argv) {
   absl::SetProgramUsageMessage(
       "uavfarm-worker [--coordinator ADDR] [--gateway ADDR] [--auth_token_file F] [--tls_ca CA]");
-  if (absl::Status s = uavfarm::worker::ApplyEnvironmentToFlags(); !s.ok()) return Fail(s);
+  if (absl::Status s = uavfarm::rpc::ApplyEnvironmentToFlags(); !s.ok()) return Fail(s);
   uavfarm::SetVersionFlag("uavfarm-worker");
   absl::ParseCommandLine(argc, argv);
   std::string worker_id = absl::GetFlag(FLAGS_worker_id);
@@ -107,7 +107,7 @@ int main(int argc, char** argv) {
     gethostname(host, sizeof host - 1);
     worker_id = absl::StrCat(host, "-", getpid());
   }
-  absl::StatusOr<std::string> token = uavfarm::worker::ResolveBearerToken(
+  absl::StatusOr<std::string> token = uavfarm::rpc::ResolveBearerToken(
       absl::GetFlag(FLAGS_auth_token_env), absl::GetFlag(FLAGS_auth_token_file));
   if (!token.ok()) return Fail(token.status());
 
@@ -117,7 +117,7 @@ int main(int argc, char** argv) {
   client.tls_ca_file = absl::GetFlag(FLAGS_tls_ca);
   client.tls_server_name = absl::GetFlag(FLAGS_tls_server_name);
   // The worker's certificate doubles as its client certificate where a client CA is enforced.
-  if (uavfarm::worker::TlsEnabled(client)) {
+  if (uavfarm::rpc::TlsEnabled(client)) {
     client.tls_cert_file = absl::GetFlag(FLAGS_tls_cert);
     client.tls_key_file = absl::GetFlag(FLAGS_tls_key);
   }
@@ -130,7 +130,7 @@ int main(int argc, char** argv) {
   pthread_sigmask(SIG_BLOCK, &signals, nullptr);
 
   GuardedExecute execute(*token);
-  uavfarm::worker::RpcServerOptions rpc;
+  uavfarm::rpc::RpcServerOptions rpc;
   rpc.listen = absl::GetFlag(FLAGS_listen);
   rpc.health_listen = absl::GetFlag(FLAGS_health_listen);
   rpc.security.bearer_token = *token;
@@ -138,24 +138,24 @@ int main(int argc, char** argv) {
   rpc.security.tls_key_file = absl::GetFlag(FLAGS_tls_key);
   rpc.security.tls_client_ca_file = absl::GetFlag(FLAGS_tls_client_ca);
   rpc.health_names = {"uavfarm.v1.SimWorker"};
-  std::unique_ptr<uavfarm::worker::RpcServer> server;
+  std::unique_ptr<uavfarm::rpc::RpcServer> server;
   if (!rpc.listen.empty() || !rpc.health_listen.empty()) {
     // Without --listen the main port is a loopback one with only health and reflection.
     if (rpc.listen.empty()) rpc.listen = "127.0.0.1:0";
     std::vector<grpc::Service*> services;
     if (!absl::GetFlag(FLAGS_listen).empty()) services.push_back(&execute);
     if (services.empty()) rpc.security = {};
-    auto started = uavfarm::worker::RpcServer::Start(rpc, services);
+    auto started = uavfarm::rpc::RpcServer::Start(rpc, services);
     if (!started.ok()) return Fail(started.status());
     server = *std::move(started);
   }
 
-  auto gateway = uavfarm::worker::MakeChannel(absl::GetFlag(FLAGS_gateway), client);
+  auto gateway = uavfarm::rpc::MakeChannel(absl::GetFlag(FLAGS_gateway), client);
   if (!gateway.ok()) return Fail(gateway.status());
   grpc::ChannelArguments coordinator_args;
   coordinator_args.SetMaxReceiveMessageSize(64 << 20);
   auto coordinator =
-      uavfarm::worker::MakeChannel(absl::GetFlag(FLAGS_coordinator), client, coordinator_args);
+      uavfarm::rpc::MakeChannel(absl::GetFlag(FLAGS_coordinator), client, coordinator_args);
   if (!coordinator.ok()) return Fail(coordinator.status());
   // Episodes in flight follow what the gateway admits; they compute on one CPU slot per core.
   auto cpu = std::make_shared<uavfarm::episode::CpuSlots>(absl::GetFlag(FLAGS_cpus));
@@ -194,7 +194,7 @@ int main(int argc, char** argv) {
                worker_id.c_str(), max_in_flight, cpu->slots(),
                absl::GetFlag(FLAGS_coordinator).c_str(),
                absl::GetFlag(FLAGS_gateway).c_str(),
-               uavfarm::worker::TlsEnabled(client) ? "tls" : "plaintext",
+               uavfarm::rpc::TlsEnabled(client) ? "tls" : "plaintext",
                token->empty() ? "no token" : "bearer token",
                server && !absl::GetFlag(FLAGS_listen).empty() ? ", Execute on " : "",
                server && !absl::GetFlag(FLAGS_listen).empty() ? server->address().c_str() : "",

@@ -4,7 +4,7 @@
 #                          worker's link is cut mid-sweep (needs root; skipped otherwise)
 add_executable(deploy_farm_client farm_client.cc)
 uavfarm_target(deploy_farm_client)
-target_link_libraries(deploy_farm_client PRIVATE uavfarm_coordinator uavfarm_rpc absl::flags
+target_link_libraries(deploy_farm_client PRIVATE uavfarm_coordinator uavfarm_base_rpc absl::flags
   absl::flags_parse absl::str_format)
 
 set(UAVFARM_DEPLOY_TEST_BINARIES uavfarm-coordinator uavfarm-worker uavfarm-gateway

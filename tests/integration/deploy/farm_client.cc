@@ -22,7 +22,7 @@
 #include "absl/strings/str_split.h"
 #include "coordinator/journal.h"
 #include "coordinator/spec.h"
-#include "sim_worker/worker/rpc_security.h"
+#include "base/rpc/rpc_security.h"
 #include "uavfarm/v1/farm.grpc.pb.h"
 
 ABSL_FLAG(std::string, coordinator, "127.0.0.1:7411", "Coordinator address");
@@ -46,16 +46,16 @@ int Fail(const std::string& message) {
 }
 
 std::unique_ptr<v1::Coordinator::Stub> Connect(std::string* error) {
-  worker::ClientSecurity security;
+  rpc::ClientSecurity security;
   absl::StatusOr<std::string> token =
-      worker::ResolveBearerToken("", absl::GetFlag(FLAGS_auth_token_file));
+      rpc::ResolveBearerToken("", absl::GetFlag(FLAGS_auth_token_file));
   if (!token.ok()) {
     *error = std::string(token.status().message());
     return nullptr;
   }
   security.bearer_token = *token;
   security.tls_ca_file = absl::GetFlag(FLAGS_tls_ca);
-  auto channel = worker::MakeChannel(absl::GetFlag(FLAGS_coordinator), security);
+  auto channel = rpc::MakeChannel(absl::GetFlag(FLAGS_coordinator), security);
   if (!channel.ok()) {
     *error = std::string(channel.status().message());
     return nullptr;

@@ -3,7 +3,7 @@
 # manifests (Python with PyYAML and jsonschema, kustomize if present).
 uavfarm_test(deploy_test
   SOURCES rpc_security_test.cc
-  LIBS uavfarm_coordinator uavfarm_rpc absl::flags)
+  LIBS uavfarm_coordinator uavfarm_base_rpc absl::flags)
 
 find_program(UAVFARM_PYTHON3 NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
 find_program(UAVFARM_PYTHON3 NAMES python3)

@@ -16,15 +16,15 @@
 #include "gmock/gmock.h"
 #include "grpcpp/create_channel.h"
 #include "gtest/gtest.h"
-#include "sim_worker/worker/env_flags.h"
-#include "sim_worker/worker/rpc_security.h"
-#include "sim_worker/worker/rpc_server.h"
+#include "base/rpc/env_flags.h"
+#include "base/rpc/rpc_security.h"
+#include "base/rpc/rpc_server.h"
 #include "uavfarm/v1/farm.grpc.pb.h"
 
 ABSL_FLAG(int, deploy_test_port, 7, "A flag the environment tests set");
 ABSL_FLAG(std::string, deploy_test_name, "default", "A flag the environment tests set");
 
-namespace uavfarm::worker {
+namespace uavfarm::rpc {
 namespace {
 
 using ::testing::Contains;
@@ -313,4 +313,4 @@ TEST(EnvFlagsTest, EnvironmentSetsFlagsAndBadValuesNameTheVariable) {
 }
 
 }  // namespace
-}  // namespace uavfarm::worker
+}  // namespace uavfarm::rpc

@@ -1,4 +1,4 @@
-#include "sim_worker/worker/env_flags.h"
+#include "base/rpc/env_flags.h"
 
 #include <algorithm>
 #include <cstdlib>
@@ -8,7 +8,7 @@
 #include "absl/strings/ascii.h"
 #include "absl/strings/str_cat.h"
 
-namespace uavfarm::worker {
+namespace uavfarm::rpc {
 
 absl::Status ApplyEnvironmentToFlags(absl::string_view prefix, std::vector<std::string>* applied) {
   std::vector<std::pair<std::string, absl::CommandLineFlag*>> flags;
@@ -33,4 +33,4 @@ absl::Status ApplyEnvironmentToFlags(absl::string_view prefix, std::vector<std::
   return absl::OkStatus();
 }
 
-}  // namespace uavfarm::worker
+}  // namespace uavfarm::rpc

@@ -8,9 +8,9 @@
 #include "absl/flags/parse.h"
 #include "absl/flags/usage.h"
 #include "absl/time/time.h"
-#include "sim_worker/worker/env_flags.h"
-#include "sim_worker/worker/rpc_security.h"
-#include "sim_worker/worker/rpc_server.h"
+#include "base/rpc/env_flags.h"
+#include "base/rpc/rpc_security.h"
+#include "base/rpc/rpc_server.h"
 
 ABSL_FLAG(std::string, address, "127.0.0.1:7490", "host:port to check (a --health_listen port)");
 ABSL_FLAG(std::string, service, "", "Service name to check; empty = the server overall");
@@ -21,26 +21,26 @@ ABSL_FLAG(std::string, tls_server_name, "", "Verify the server's certificate und
 
 int main(int argc, char** argv) {
   absl::SetProgramUsageMessage("uavfarm-health-probe [--address HOST:PORT] [--service NAME]");
-  if (absl::Status s = uavfarm::worker::ApplyEnvironmentToFlags("UAVFARM_PROBE_"); !s.ok()) {
+  if (absl::Status s = uavfarm::rpc::ApplyEnvironmentToFlags("UAVFARM_PROBE_"); !s.ok()) {
     std::fprintf(stderr, "uavfarm-health-probe: %s\n", std::string(s.message()).c_str());
     return 1;
   }
   absl::ParseCommandLine(argc, argv);
-  uavfarm::worker::ClientSecurity security;
+  uavfarm::rpc::ClientSecurity security;
   security.tls = absl::GetFlag(FLAGS_tls);
   security.tls_ca_file = absl::GetFlag(FLAGS_tls_ca);
   security.tls_server_name = absl::GetFlag(FLAGS_tls_server_name);
-  auto channel = uavfarm::worker::MakeChannel(absl::GetFlag(FLAGS_address), security);
+  auto channel = uavfarm::rpc::MakeChannel(absl::GetFlag(FLAGS_address), security);
   if (!channel.ok()) {
     std::fprintf(stderr, "uavfarm-health-probe: %s\n", std::string(channel.status().message()).c_str());
     return 1;
   }
   std::string detail;
-  const uavfarm::worker::HealthState state = uavfarm::worker::CheckHealth(
+  const uavfarm::rpc::HealthState state = uavfarm::rpc::CheckHealth(
       *channel, absl::GetFlag(FLAGS_service), absl::Seconds(absl::GetFlag(FLAGS_timeout)), &detail);
   std::fprintf(stderr, "%s%s%s: %s%s%s\n", absl::GetFlag(FLAGS_address).c_str(),
                absl::GetFlag(FLAGS_service).empty() ? "" : " ",
-               absl::GetFlag(FLAGS_service).c_str(), uavfarm::worker::HealthStateName(state),
+               absl::GetFlag(FLAGS_service).c_str(), uavfarm::rpc::HealthStateName(state),
                detail.empty() ? "" : " ", detail.c_str());
-  return state == uavfarm::worker::HealthState::kServing ? 0 : 1;
+  return state == uavfarm::rpc::HealthState::kServing ? 0 : 1;
 }

@@ -9,8 +9,8 @@
 // - CallGuard checks that header in constant time per call; a refusal is UNAUTHENTICATED and
 //   logs one line naming the method and the peer, never the expected or offered token.
 // Used by the coordinator, the worker (both its server and its clients) and the tests.
-#ifndef UAVFARM_SIM_WORKER_WORKER_RPC_SECURITY_H_
-#define UAVFARM_SIM_WORKER_WORKER_RPC_SECURITY_H_
+#ifndef UAVFARM_BASE_RPC_RPC_SECURITY_H_
+#define UAVFARM_BASE_RPC_RPC_SECURITY_H_
 
 #include <memory>
 #include <string>
@@ -22,7 +22,7 @@
 #include "grpcpp/server_context.h"
 #include "grpcpp/support/channel_arguments.h"
 
-namespace uavfarm::worker {
+namespace uavfarm::rpc {
 
 struct ServerSecurity {
   std::string bearer_token;        // Required on every farm call when non-empty.
@@ -80,6 +80,6 @@ class CallGuard {
   const std::string server_name_;
 };
 
-}  // namespace uavfarm::worker
+}  // namespace uavfarm::rpc
 
-#endif  // UAVFARM_SIM_WORKER_WORKER_RPC_SECURITY_H_
+#endif  // UAVFARM_BASE_RPC_RPC_SECURITY_H_

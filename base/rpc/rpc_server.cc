@@ -1,4 +1,4 @@
-#include "sim_worker/worker/rpc_server.h"
+#include "base/rpc/rpc_server.h"
 
 #include <chrono>
 #include <condition_variable>
@@ -11,7 +11,7 @@
 #include "grpcpp/server_builder.h"
 #include "grpcpp/support/byte_buffer.h"
 
-namespace uavfarm::worker {
+namespace uavfarm::rpc {
 namespace {
 
 std::chrono::system_clock::time_point After(absl::Duration d) {
@@ -280,4 +280,4 @@ std::vector<std::string> ListServicesByReflection(const std::shared_ptr<grpc::Ch
   return names;
 }
 
-}  // namespace uavfarm::worker
+}  // namespace uavfarm::rpc

@@ -1,4 +1,4 @@
-#include "sim_worker/worker/rpc_security.h"
+#include "base/rpc/rpc_security.h"
 
 #include <cstdio>
 #include <cstdlib>
@@ -14,7 +14,7 @@
 #include "grpcpp/security/credentials.h"
 #include "grpcpp/support/client_interceptor.h"
 
-namespace uavfarm::worker {
+namespace uavfarm::rpc {
 namespace {
 
 constexpr absl::string_view kScheme = "bearer ";
@@ -192,4 +192,4 @@ grpc::Status CallGuard::Check(const grpc::ServerContext& context, absl::string_v
                       absl::StrCat(problem, " (send metadata authorization: Bearer <token>)"));
 }
 
-}  // namespace uavfarm::worker
+}  // namespace uavfarm::rpc

@@ -6,8 +6,8 @@
 // still wins, because this runs before absl::ParseCommandLine. A value that does not parse is
 // an error naming the variable, not a silent default. Secrets are never passed this way: token
 // flags name a file or a variable (*_file, *_env), so the value never sits in a flag.
-#ifndef UAVFARM_SIM_WORKER_WORKER_ENV_FLAGS_H_
-#define UAVFARM_SIM_WORKER_WORKER_ENV_FLAGS_H_
+#ifndef UAVFARM_BASE_RPC_ENV_FLAGS_H_
+#define UAVFARM_BASE_RPC_ENV_FLAGS_H_
 
 #include <string>
 #include <vector>
@@ -15,13 +15,13 @@
 #include "absl/status/status.h"
 #include "absl/strings/string_view.h"
 
-namespace uavfarm::worker {
+namespace uavfarm::rpc {
 
 // Applies PREFIX<NAME> variables to the registered flags; `applied` (optional) gets the
 // variable names used, for the startup log.
 absl::Status ApplyEnvironmentToFlags(absl::string_view prefix = "UAVFARM_",
                                      std::vector<std::string>* applied = nullptr);
 
-}  // namespace uavfarm::worker
+}  // namespace uavfarm::rpc
 
-#endif  // UAVFARM_SIM_WORKER_WORKER_ENV_FLAGS_H_
+#endif  // UAVFARM_BASE_RPC_ENV_FLAGS_H_

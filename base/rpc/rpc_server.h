@@ -8,8 +8,8 @@
 // take the instance out of rotation), then stops accepting calls, lets calls in flight finish
 // for up to `grace_s` and cancels the rest. The token of RpcServerOptions::security is *not*
 // checked here: each service checks it (CallGuard); health and reflection answer without one.
-#ifndef UAVFARM_SIM_WORKER_WORKER_RPC_SERVER_H_
-#define UAVFARM_SIM_WORKER_WORKER_RPC_SERVER_H_
+#ifndef UAVFARM_BASE_RPC_RPC_SERVER_H_
+#define UAVFARM_BASE_RPC_RPC_SERVER_H_
 
 #include <memory>
 #include <string>
@@ -19,9 +19,9 @@
 #include "absl/time/time.h"
 #include "grpcpp/channel.h"
 #include "grpcpp/server.h"
-#include "sim_worker/worker/rpc_security.h"
+#include "base/rpc/rpc_security.h"
 
-namespace uavfarm::worker {
+namespace uavfarm::rpc {
 
 struct RpcServerOptions {
   std::string listen = "127.0.0.1:0";    // host:port; port 0 = let the kernel pick.
@@ -77,6 +77,6 @@ std::vector<std::string> ListServicesByReflection(const std::shared_ptr<grpc::Ch
                                                   absl::Duration timeout,
                                                   std::string* detail = nullptr);
 
-}  // namespace uavfarm::worker
+}  // namespace uavfarm::rpc
 
-#endif  // UAVFARM_SIM_WORKER_WORKER_RPC_SERVER_H_
+#endif  // UAVFARM_BASE_RPC_RPC_SERVER_H_
