@@ -151,7 +151,6 @@ struct BoolOpExpr : Expr {
 };
 
 enum class CompareOp : uint8_t { kEq, kNe, kLt, kLe, kGt, kGe, kIn, kNotIn, kIs, kIsNot };
-const char* CompareOpSymbol(CompareOp op);
 
 struct CompareExpr : Expr {
   explicit CompareExpr(int l) : Expr(ExprKind::kCompare, l) {}

@@ -967,7 +967,7 @@ bool ExceptionStr(Evaluator& ev, const Value& self, Args&, Kwargs&, Value* out) 
   } else if (!items.empty()) {
     if (!ev.Repr(ev.NewTuple(std::move(items)), &text)) return false;
   }
-  *out = ev.NewStr(std::move(text));
+  *out = Value::Str(std::move(text));
   return true;
 }
 
@@ -976,7 +976,7 @@ bool ExceptionRepr(Evaluator& ev, const Value& self, Args&, Kwargs&, Value* out)
   std::string text;
   if (!ev.Repr(ev.NewTuple(items), &text)) return false;
   if (items.size() == 1) text.erase(text.size() - 2, 1);  // "('x',)" -> "('x')"
-  *out = ev.NewStr(absl::StrCat(self.TypeName(), text));
+  *out = Value::Str(absl::StrCat(self.TypeName(), text));
   return true;
 }
 
@@ -992,13 +992,13 @@ bool ObjectInit(Evaluator& ev, const Value&, Args& args, Kwargs& kwargs, Value* 
 bool ObjectStr(Evaluator& ev, const Value& self, Args&, Kwargs&, Value* out) {
   std::string text;
   if (!ev.Repr(self, &text)) return false;
-  *out = ev.NewStr(std::move(text));
+  *out = Value::Str(std::move(text));
   return true;
 }
 
 // CPython adds " at 0x…", an address; it would make every output differ run to run.
-bool ObjectRepr(Evaluator& ev, const Value& self, Args&, Kwargs&, Value* out) {
-  *out = ev.NewStr(absl::StrCat("<__main__.", self.TypeName(), " object>"));
+bool ObjectRepr(Evaluator&, const Value& self, Args&, Kwargs&, Value* out) {
+  *out = Value::Str(absl::StrCat("<__main__.", self.TypeName(), " object>"));
   return true;
 }
 

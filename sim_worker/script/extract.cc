@@ -174,16 +174,6 @@ bool IsOneLineCompound(absl::string_view raw) {
 
 }  // namespace
 
-absl::string_view ExtractionSourceName(ExtractedCode::Source source) {
-  switch (source) {
-    case ExtractedCode::Source::kFencedPython: return "fenced-python";
-    case ExtractedCode::Source::kFencedUntagged: return "fenced-untagged";
-    case ExtractedCode::Source::kWholeReply: return "whole-reply";
-    case ExtractedCode::Source::kCodeLines: return "code-lines";
-  }
-  return "unknown";
-}
-
 absl::StatusOr<ExtractedCode> ExtractCode(absl::string_view reply) {
   // A byte order mark (editors and some servers put one first) is not part of the reply.
   absl::ConsumePrefix(&reply, "\xEF\xBB\xBF");

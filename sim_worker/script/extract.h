@@ -36,8 +36,6 @@ struct ExtractedCode {
   int blocks = 0;  // Fenced blocks joined (0 for bare code).
 };
 
-absl::string_view ExtractionSourceName(ExtractedCode::Source source);
-
 absl::StatusOr<ExtractedCode> ExtractCode(absl::string_view reply);
 
 }  // namespace uavfarm::script

@@ -41,22 +41,6 @@ const char* BinaryOpSymbol(BinaryOp op) {
   return "?";
 }
 
-const char* CompareOpSymbol(CompareOp op) {
-  switch (op) {
-    case CompareOp::kEq: return "==";
-    case CompareOp::kNe: return "!=";
-    case CompareOp::kLt: return "<";
-    case CompareOp::kLe: return "<=";
-    case CompareOp::kGt: return ">";
-    case CompareOp::kGe: return ">=";
-    case CompareOp::kIn: return "in";
-    case CompareOp::kNotIn: return "not in";
-    case CompareOp::kIs: return "is";
-    case CompareOp::kIsNot: return "is not";
-  }
-  return "?";
-}
-
 namespace {
 
 int Height(const ExprPtr& e) { return e ? e->depth : 0; }

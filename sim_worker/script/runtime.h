@@ -201,7 +201,6 @@ class Evaluator {
   void Print(absl::string_view text);
   Value NewList(std::vector<Value> items);
   Value NewTuple(std::vector<Value> items);
-  Value NewStr(std::string s) { return Value::Str(std::move(s)); }
   // Adds to a set, checking hashability and the container limit.
   bool SetAdd(SetObj* set, const Value& key);
   // set(iterable) into the empty *out, as CPython's set_update_internal.
@@ -250,7 +249,6 @@ class Evaluator {
   bool ExecAugAssign(const AugAssignStmt& s);
 
   bool Eval(const Expr& e, Value* out);
-  bool EvalName(const NameExpr& e, Value* out);
   bool EvalCall(const CallExpr& e, Value* out);
   bool EvalArgs(const CallExpr& e, Args* args, Kwargs* kwargs);
   bool EvalFString(const FStringExpr& e, std::string* out);

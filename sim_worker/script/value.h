@@ -361,7 +361,6 @@ class Heap {
 
   static Heap* Current();
   size_t bytes() const { return bytes_; }
-  size_t live_objects() const { return live_; }
 
  private:
   friend class Object;
