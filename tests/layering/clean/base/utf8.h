@@ -1,0 +1,2 @@
+// base includes nothing of ours.
+#include "absl/strings/string_view.h"
