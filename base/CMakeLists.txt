@@ -3,6 +3,12 @@ add_library(uavfarm_base utf8.cc file.cc)
 uavfarm_target(uavfarm_base)
 target_link_libraries(uavfarm_base PUBLIC absl::strings)
 
+# The log every binary writes through (log.h), with its --log_format and --log_level flags.
+add_library(uavfarm_base_log log.cc)
+uavfarm_target(uavfarm_base_log)
+target_link_libraries(uavfarm_base_log PUBLIC absl::flags absl::strings absl::synchronization
+  absl::time PRIVATE nlohmann_json::nlohmann_json)
+
 # The UTF-8 rules applied to every string field of a protobuf message.
 add_library(uavfarm_base_proto proto_utf8.cc)
 uavfarm_target(uavfarm_base_proto)
