@@ -12,6 +12,8 @@ add_library(uavfarm_coordinator
   planner.cc
   preflight.cc
   report.cc
+  report_cells.cc
+  report_labels.cc
   report_page.cc
   report_prompts.cc
   run_dir.cc

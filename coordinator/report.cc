@@ -17,6 +17,8 @@
 #include "absl/strings/str_join.h"
 #include "absl/strings/str_split.h"
 #include "coordinator/planner.h"
+#include "coordinator/report_cells.h"
+#include "coordinator/report_labels.h"
 #include "coordinator/report_prompts.h"
 #include "nlohmann/json.hpp"
 #include "scoring/metrics.h"
@@ -32,175 +34,25 @@ namespace {
 using scoring::Cell;
 using scoring::Table;
 
-// What a synthetic run's tables say where they are read (scoring::Table::provenance).
-constexpr char kSyntheticTableProvenance[] = "SYNTHETIC LLM";
-constexpr char kModelledLatencyNote[] =
-    "LLM time is modelled: the synthetic provider's latency model (docs/synthetic-llm.md), not "
-    "a measurement.";
+using report_internal::ComplexityLabel;
+using report_internal::EpisodeCount;
+using report_internal::kModelledLatencyNote;
+using report_internal::kSyntheticTableProvenance;
+using report_internal::Named;
+using report_internal::Outcome;
+using report_internal::Scores;
+using report_internal::Slug;
 
-// One episode's outcome at one cap.
-struct Outcome {
-  std::string suite, task_id, method, config;
-  v1::Complexity complexity = v1::COMPLEXITY_UNSPECIFIED;
-  int repetition = 0, cap = 0, correct = 0, expected = 0;
-  double completeness = 0, latency_s = 0, cost_usd = 0;
-  bool success = false;
-  int64_t tokens = 0;
-};
-
-const char* ComplexityLabel(v1::Complexity c) {
-  switch (c) {
-    case v1::COMPLEXITY_LOW: return "Low";
-    case v1::COMPLEXITY_MEDIUM: return "Medium";
-    case v1::COMPLEXITY_HIGH: return "High";
-    case v1::COMPLEXITY_VERY_HIGH: return "Very High";
-    default: return "";
-  }
-}
-
-// A figure series with only its name set (the values are appended while the cells are read).
-template <typename Series>
-Series Named(std::string name) {
-  Series s;
-  s.name = std::move(name);
-  return s;
-}
-
-scoring::EpisodeScore Score(const Outcome& o) {
-  return scoring::MakeEpisodeScore(o.task_id, o.repetition, o.correct, o.expected);
-}
-
-std::vector<scoring::EpisodeScore> Scores(const std::vector<const Outcome*>& outcomes) {
-  std::vector<scoring::EpisodeScore> s;
-  s.reserve(outcomes.size());
-  for (const Outcome* o : outcomes) s.push_back(Score(*o));
-  return s;
-}
-
-// `value` percent-encoded for a query string (RFC 3986 unreserved characters kept).
-std::string QueryValue(absl::string_view value) {
-  std::string out;
-  for (unsigned char c : value) {
-    if (absl::ascii_isalnum(c) || c == '-' || c == '_' || c == '.' || c == '~') {
-      out.push_back(static_cast<char>(c));
-    } else {
-      absl::StrAppendFormat(&out, "%%%02X", c);
-    }
-  }
-  return out;
-}
-
-// Ordered unique values, in first-seen order.
-template <typename F>
-std::vector<std::string> Distinct(const std::vector<Outcome>& all, F key) {
-  std::vector<std::string> out;
-  for (const Outcome& o : all) {
-    const std::string k = key(o);
-    if (std::find(out.begin(), out.end(), k) == out.end()) out.push_back(k);
-  }
-  return out;
-}
-
-class Builder {
+class Builder : public report_internal::ReportCells {
  public:
-  Builder(const v1::SweepSpec& spec, std::vector<Outcome> outcomes, bool synthetic)
-      : spec_(spec), all_(std::move(outcomes)), synthetic_(synthetic) {
-    suites_ = Distinct(all_, [](const Outcome& o) { return o.suite; });
-    for (const v1::MethodSpec& m : spec.methods()) {
-      for (const Outcome& o : all_) {
-        if (o.method == m.name()) {
-          methods_.push_back(m.name());
-          break;
-        }
-      }
-    }
-    headline_cap_ = spec.headline_cap();
-    if (headline_cap_ == 0) {
-      for (int c : spec.iteration_caps()) headline_cap_ = std::max(headline_cap_, c);
-      if (spec.iteration_caps().empty()) {
-        for (const Outcome& o : all_) headline_cap_ = std::max(headline_cap_, o.cap);
-      }
-    }
-    for (const std::string& m : methods_) {
-      std::vector<std::string> configs;
-      for (const Outcome& o : all_) {
-        if (o.method == m && std::find(configs.begin(), configs.end(), o.config) == configs.end())
-          configs.push_back(o.config);
-      }
-      // Spec order, not the order episodes happened to land in.
-      std::stable_sort(configs.begin(), configs.end(),
-                       [&spec](const std::string& a, const std::string& b) {
-                         auto rank = [&spec](const std::string& name) {
-                           for (int i = 0; i < spec.evaluator_configs_size(); ++i) {
-                             if (spec.evaluator_configs(i).name() == name) return i;
-                           }
-                           return spec.evaluator_configs_size();  // "own" and unknown last.
-                         };
-                         return rank(a) < rank(b);
-                       });
-      std::string pick = configs.empty() ? "" : configs.back();
-      // The last configuration in spec order, or the one the spec names.
-      for (const v1::EvaluatorConfig& c : spec.evaluator_configs()) {
-        if (std::find(configs.begin(), configs.end(), c.name()) != configs.end()) pick = c.name();
-      }
-      if (!spec.headline_config().empty() &&
-          std::find(configs.begin(), configs.end(), spec.headline_config()) != configs.end()) {
-        pick = spec.headline_config();
-      }
-      headline_config_[m] = pick;
-      configs_[m] = configs;
-    }
-  }
-
-  // Outcomes of the headline cell for a method on a suite.
-  std::vector<const Outcome*> Headline(const std::string& method, const std::string& suite,
-                                       const std::string& config = "", int cap = -1) const {
-    const std::string& want_config = config.empty() ? headline_config_.at(method) : config;
-    const int want_cap = cap < 0 ? headline_cap_ : cap;
-    std::vector<const Outcome*> out;
-    for (const Outcome& o : all_) {
-      if (o.method == method && o.suite == suite && o.config == want_config && o.cap == want_cap)
-        out.push_back(&o);
-    }
-    return out;
-  }
-
-  // The `uavfarm episodes` filters naming the episodes of a cell (Cell::episodes); the
-  // configuration and cap default to the headline ones.
-  std::string EpisodesOf(const std::string& method, const std::string& suite,
-                         const std::string& config = "", int cap = -1,
-                         const std::string& task = "", bool failed = false) const {
-    std::string query = absl::StrCat(
-        "method=", QueryValue(method), "&suite=", QueryValue(suite), "&config=",
-        QueryValue(config.empty() ? headline_config_.at(method) : config),
-        "&cap=", cap < 0 ? headline_cap_ : cap);
-    if (!task.empty()) absl::StrAppend(&query, "&task=", QueryValue(task));
-    if (failed) absl::StrAppend(&query, "&failed=1");
-    return query;
-  }
-
-  scoring::SummaryOptions Options(absl::string_view label) const {
-    scoring::SummaryOptions options;
-    options.seed = scoring::DeriveSeed(spec_.seed(), label);
-    return options;
-  }
-
-  // "60 (20 × 3)" or, when some repetitions are missing, "59 over 20 tasks".
-  static std::string N(const std::vector<const Outcome*>& cell) {
-    std::map<std::string, int> per_task;
-    for (const Outcome* o : cell) ++per_task[o->task_id];
-    int lo = 1 << 30, hi = 0;
-    for (const auto& [task, n] : per_task) lo = std::min(lo, n), hi = std::max(hi, n);
-    if (lo == hi) return absl::StrCat(cell.size(), " (", per_task.size(), " × ", hi, ")");
-    return absl::StrCat(cell.size(), " over ", per_task.size(), " tasks");
-  }
+  using ReportCells::ReportCells;
 
   absl::StatusOr<Table> MethodSummary() const {
     Table t;
-    t.title = absl::StrCat("Success rate and completeness per method (cap ", headline_cap_, ")");
+    t.title = absl::StrCat("Success rate and completeness per method (cap ", headline_cap(), ")");
     t.label = "methods";
     t.columns.push_back({"Method", scoring::Align::kLeft});
-    for (const std::string& s : suites_) {
+    for (const std::string& s : suites()) {
       t.groups.push_back({s, 4});
       t.columns.push_back({"SR"});
       t.columns.push_back({"SR 95% Wilson"});
@@ -209,9 +61,9 @@ class Builder {
     }
     t.groups.insert(t.groups.begin(), scoring::ColumnGroup{"", 1});
     std::map<std::string, std::vector<std::string>> counts;
-    for (const std::string& m : methods_) {
+    for (const std::string& m : methods()) {
       scoring::Row& row = t.AddRow({Cell::Text(MethodLabel(m))});
-      for (const std::string& s : suites_) {
+      for (const std::string& s : suites()) {
         auto cell = Headline(m, s);
         if (cell.empty()) {
           row.cells.insert(row.cells.end(), 4, Cell::Empty());
@@ -219,8 +71,8 @@ class Builder {
         }
         // The caps table's seed for this cell, so both print the same interval.
         absl::StatusOr<scoring::Aggregate> a = scoring::AggregateEpisodes(
-            Scores(cell), Options(absl::StrCat("caps/", m, "/", headline_config_.at(m), "/", s,
-                                               "/", headline_cap_)));
+            Scores(cell), Options(absl::StrCat("caps/", m, "/", headline_config(m), "/", s,
+                                               "/", headline_cap())));
         if (!a.ok()) return a.status();
         row.cells.push_back(Cell::Percent(a->success_rate).Episodes(EpisodesOf(m, s)));
         row.cells.push_back(Cell::Range(a->success_wilson.lo, a->success_wilson.hi, 1,
@@ -229,10 +81,10 @@ class Builder {
         row.cells.push_back(Cell::Range(a->completeness_bootstrap.lo,
                                         a->completeness_bootstrap.hi, 1,
                                         scoring::NumberFormat::kPercent));
-        counts[s].push_back(absl::StrCat(m, " ", N(cell)));
+        counts[s].push_back(absl::StrCat(m, " ", EpisodeCount(cell)));
       }
     }
-    for (const std::string& s : suites_) {
+    for (const std::string& s : suites()) {
       t.notes.push_back(absl::StrCat("n on ", s, " (episodes, tasks × repetitions): ",
                                      absl::StrJoin(counts[s], "; "), "."));
     }
@@ -245,23 +97,17 @@ class Builder {
     return t;
   }
 
-  std::string MethodLabel(const std::string& m) const {
-    const auto& configs = configs_.at(m);
-    if (configs.size() > 1) return absl::StrCat(m, " (config ", headline_config_.at(m), ")");
-    return m;
-  }
-
   absl::StatusOr<std::vector<Table>> TaskSpread() const {
     std::vector<Table> tables;
-    for (const std::string& s : suites_) {
+    for (const std::string& s : suites()) {
       std::vector<scoring::MethodTaskSpread> spreads;
       std::vector<std::string> spread_methods;  // The method of each spread.
       std::vector<std::string> counts;
       int reps = 0;
-      for (const std::string& m : methods_) {
+      for (const std::string& m : methods()) {
         auto cell = Headline(m, s);
         if (cell.empty()) continue;
-        counts.push_back(absl::StrCat(m, " ", N(cell)));
+        counts.push_back(absl::StrCat(m, " ", EpisodeCount(cell)));
         const auto options = Options(absl::StrCat("spread/", s, "/", m));
         absl::StatusOr<std::vector<scoring::TaskSummary>> tasks =
             scoring::SummarizeTasks(Scores(cell), options);
@@ -275,7 +121,7 @@ class Builder {
       }
       if (spreads.empty() || reps < 2) continue;
       const bool has_clgsce =
-          std::find(methods_.begin(), methods_.end(), "clgsce") != methods_.end();
+          std::find(methods().begin(), methods().end(), "clgsce") != methods().end();
       absl::StatusOr<Table> t = scoring::TaskSpreadTable(
           absl::StrCat("Per-task standard deviation and 95% interval of completeness — ", s),
           spreads, Options("spread"), has_clgsce ? MethodLabel("clgsce") : "");
@@ -303,9 +149,9 @@ class Builder {
     std::vector<Table> tables;
     const std::vector<v1::Complexity> levels = {v1::COMPLEXITY_LOW, v1::COMPLEXITY_MEDIUM,
                                                 v1::COMPLEXITY_HIGH, v1::COMPLEXITY_VERY_HIGH};
-    for (const std::string& s : suites_) {
+    for (const std::string& s : suites()) {
       bool labelled = false;
-      for (const Outcome& o : all_) labelled |= (o.suite == s && o.complexity != 0);
+      for (const Outcome& o : outcomes()) labelled |= (o.suite == s && o.complexity != 0);
       if (!labelled) continue;
       Table t;
       t.title = absl::StrCat("Mean completeness of failed episodes per complexity — ", s);
@@ -316,10 +162,10 @@ class Builder {
       t.columns.push_back({"Failed episodes"});
       t.columns.push_back({"Failed tasks"});
       std::vector<std::string> counts;
-      for (const std::string& m : methods_) {
+      for (const std::string& m : methods()) {
         auto cell = Headline(m, s);
         if (cell.empty()) continue;
-        counts.push_back(absl::StrCat(m, " ", N(cell)));
+        counts.push_back(absl::StrCat(m, " ", EpisodeCount(cell)));
         scoring::Row& row = t.AddRow({Cell::Text(MethodLabel(m))});
         std::vector<double> all_failed;
         std::set<std::string> failed_tasks;
@@ -351,7 +197,7 @@ class Builder {
                                      absl::StrJoin(counts, "; "),
                                      "; each mean is over that method's failed episodes."));
       t.notes.push_back("Interval method: none (means of failed episodes, cap " +
-                        absl::StrCat(headline_cap_) + ").");
+                        absl::StrCat(headline_cap()) + ").");
       tables.push_back(std::move(t));
 
       // Failure counts per task (the paper's failure-count figure as a table).
@@ -360,24 +206,24 @@ class Builder {
       f.label = absl::StrCat("failures-per-task-", Slug(s));
       f.columns.push_back({"Task", scoring::Align::kLeft});
       f.columns.push_back({"Complexity", scoring::Align::kLeft});
-      for (const std::string& m : methods_) f.columns.push_back({MethodLabel(m)});
+      for (const std::string& m : methods()) f.columns.push_back({MethodLabel(m)});
       std::vector<std::string> tasks;
       std::map<std::string, v1::Complexity> level;
-      for (const Outcome& o : all_) {
+      for (const Outcome& o : outcomes()) {
         if (o.suite != s) continue;
         if (std::find(tasks.begin(), tasks.end(), o.task_id) == tasks.end()) tasks.push_back(o.task_id);
         level[o.task_id] = o.complexity;
       }
       for (const std::string& task : tasks) {
         scoring::Row& row = f.AddRow({Cell::Text(task), Cell::Text(ComplexityLabel(level[task]))});
-        for (const std::string& m : methods_) {
+        for (const std::string& m : methods()) {
           int failures = 0;
           for (const Outcome* o : Headline(m, s)) failures += (o->task_id == task && !o->success);
           row.cells.push_back(Cell::Number(failures, 0).Episodes(EpisodesOf(m, s, "", -1, task)));
         }
       }
       f.notes.push_back(absl::StrCat("n per cell: the repetitions of that task by that method (",
-                                     absl::StrJoin(counts, "; "), "), cap ", headline_cap_, "."));
+                                     absl::StrJoin(counts, "; "), "), cap ", headline_cap(), "."));
       f.notes.push_back("Interval method: none (counts of repetitions with completeness < 1).");
       tables.push_back(std::move(f));
     }
@@ -386,16 +232,16 @@ class Builder {
 
   absl::StatusOr<std::vector<Table>> Configurations() const {
     std::vector<Table> tables;
-    for (const std::string& m : methods_) {
-      const auto& configs = configs_.at(m);
+    for (const std::string& m : methods()) {
+      const auto& configs = ReportCells::configs(m);
       if (configs.size() < 2) continue;
       Table t;
-      t.title = absl::StrCat("Evaluator configurations — ", m, " (cap ", headline_cap_, ")");
+      t.title = absl::StrCat("Evaluator configurations — ", m, " (cap ", headline_cap(), ")");
       t.label = absl::StrCat("configs-", Slug(m));
       t.columns.push_back({"Configuration", scoring::Align::kLeft});
       t.columns.push_back({"Parts", scoring::Align::kLeft});
       t.groups.push_back({"", 2});
-      for (const std::string& s : suites_) {
+      for (const std::string& s : suites()) {
         t.groups.push_back({s, 2});
         t.columns.push_back({"SR"});
         t.columns.push_back({"Completeness"});
@@ -403,11 +249,11 @@ class Builder {
       std::vector<std::string> counts;
       for (const std::string& c : configs) {
         std::string parts;
-        for (const v1::EvaluatorConfig& ec : spec_.evaluator_configs()) {
+        for (const v1::EvaluatorConfig& ec : spec().evaluator_configs()) {
           if (ec.name() == c) parts = absl::StrJoin(ec.parts(), "+");
         }
         scoring::Row& row = t.AddRow({Cell::Text(c), Cell::Text(parts)});
-        for (const std::string& s : suites_) {
+        for (const std::string& s : suites()) {
           auto cell = Headline(m, s, c);
           if (cell.empty()) {
             row.cells.push_back(Cell::Empty());
@@ -418,7 +264,7 @@ class Builder {
           if (!a.ok()) return a.status();
           row.cells.push_back(Cell::Percent(a->success_rate).Episodes(EpisodesOf(m, s, c)));
           row.cells.push_back(Cell::Percent(a->completeness).Episodes(EpisodesOf(m, s, c)));
-          counts.push_back(absl::StrCat(c, " on ", s, " ", N(cell)));
+          counts.push_back(absl::StrCat(c, " on ", s, " ", EpisodeCount(cell)));
         }
       }
       t.notes.push_back(absl::StrCat("n (episodes, tasks × repetitions): ",
@@ -432,30 +278,30 @@ class Builder {
 
   absl::StatusOr<std::vector<Table>> Caps() const {
     std::vector<Table> tables;
-    for (const std::string& m : methods_) {
-      for (const std::string& c : configs_.at(m)) {
-        for (const std::string& s : suites_) {
+    for (const std::string& m : methods()) {
+      for (const std::string& c : configs(m)) {
+        for (const std::string& s : suites()) {
           std::set<int> caps;
-          for (const Outcome& o : all_) {
+          for (const Outcome& o : outcomes()) {
             if (o.method == m && o.config == c && o.suite == s) caps.insert(o.cap);
           }
           if (caps.size() < 2) continue;
           Table t;
           t.title = absl::StrCat("Results per iteration cap — ", m,
-                                 configs_.at(m).size() > 1 ? absl::StrCat(" (config ", c, ")") : "",
+                                 configs(m).size() > 1 ? absl::StrCat(" (config ", c, ")") : "",
                                  ", ", s);
-          t.label = absl::StrCat("caps-", Slug(m), configs_.at(m).size() > 1 ? "-" + Slug(c) : "",
+          t.label = absl::StrCat("caps-", Slug(m), configs(m).size() > 1 ? "-" + Slug(c) : "",
                                  "-", Slug(s));
           for (const char* h : {"Cap", "SR", "SR 95% Wilson", "Completeness",
                                 "Completeness 95% bootstrap",
-                                synthetic_ ? "Modelled LLM time / task (s)" : "LLM time / task (s)",
+                                synthetic() ? "Modelled LLM time / task (s)" : "LLM time / task (s)",
                                 "Price / task (USD)", "Tokens / task"}) {
             t.columns.push_back({h});
           }
           std::string n_text;
           for (int cap : caps) {
             auto cell = Headline(m, s, c, cap);
-            if (n_text.empty()) n_text = N(cell);
+            if (n_text.empty()) n_text = EpisodeCount(cell);
             absl::StatusOr<scoring::Aggregate> a = scoring::AggregateEpisodes(
                 Scores(cell), Options(absl::StrCat("caps/", m, "/", c, "/", s, "/", cap)));
             if (!a.ok()) return a.status();
@@ -486,7 +332,7 @@ class Builder {
               "(treats them as independent); completeness interval: 95% bootstrap percentile, "
               "episodes resampled, B = ", scoring::BootstrapOptions().resamples,
               ". Time, price and tokens are means per episode (one task run)."));
-          if (synthetic_) t.notes.push_back(kModelledLatencyNote);
+          if (synthetic()) t.notes.push_back(kModelledLatencyNote);
           tables.push_back(std::move(t));
         }
       }
@@ -559,16 +405,16 @@ class Builder {
 
   absl::StatusOr<std::vector<Table>> Paired() const {
     std::vector<Table> tables;
-    for (const std::string& s : suites_) {
-      if (methods_.size() < 2) break;
+    for (const std::string& s : suites()) {
+      if (methods().size() < 2) break;
       Table t = PairedTable(
-          absl::StrCat("Paired comparison of methods (cap ", headline_cap_, ") — ", s),
+          absl::StrCat("Paired comparison of methods (cap ", headline_cap(), ") — ", s),
           absl::StrCat("paired-", Slug(s)));
-      for (size_t i = 0; i < methods_.size(); ++i) {
-        for (size_t j = i + 1; j < methods_.size(); ++j) {
-          AddPairedRow(&t, MethodLabel(methods_[i]), MethodLabel(methods_[j]),
-                       Headline(methods_[i], s), Headline(methods_[j], s),
-                       absl::StrCat("paired/", s, "/", methods_[i], "/", methods_[j]));
+      for (size_t i = 0; i < methods().size(); ++i) {
+        for (size_t j = i + 1; j < methods().size(); ++j) {
+          AddPairedRow(&t, MethodLabel(methods()[i]), MethodLabel(methods()[j]),
+                       Headline(methods()[i], s), Headline(methods()[j], s),
+                       absl::StrCat("paired/", s, "/", methods()[i], "/", methods()[j]));
         }
       }
       if (t.rows.empty()) continue;
@@ -576,12 +422,12 @@ class Builder {
       tables.push_back(std::move(t));
     }
     // Evaluator configurations of one method, every pair.
-    for (const std::string& m : methods_) {
-      const auto& configs = configs_.at(m);
+    for (const std::string& m : methods()) {
+      const auto& configs = ReportCells::configs(m);
       if (configs.size() < 2) continue;
-      for (const std::string& s : suites_) {
+      for (const std::string& s : suites()) {
         Table t = PairedTable(absl::StrCat("Paired comparison of evaluator configurations — ", m,
-                                           " (cap ", headline_cap_, "), ", s),
+                                           " (cap ", headline_cap(), "), ", s),
                               absl::StrCat("paired-configs-", Slug(m), "-", Slug(s)));
         for (size_t i = 0; i < configs.size(); ++i) {
           for (size_t j = i + 1; j < configs.size(); ++j) {
@@ -599,20 +445,20 @@ class Builder {
     }
     // Iteration caps of one method (headline configuration): every cap against the headline
     // cap, which is the question "what does stopping earlier cost".
-    for (const std::string& m : methods_) {
-      for (const std::string& s : suites_) {
+    for (const std::string& m : methods()) {
+      for (const std::string& s : suites()) {
         std::set<int> caps;
-        for (const Outcome& o : all_) {
-          if (o.method == m && o.suite == s && o.config == headline_config_.at(m)) caps.insert(o.cap);
+        for (const Outcome& o : outcomes()) {
+          if (o.method == m && o.suite == s && o.config == headline_config(m)) caps.insert(o.cap);
         }
-        if (caps.size() < 2 || !caps.count(headline_cap_)) continue;
+        if (caps.size() < 2 || !caps.count(headline_cap())) continue;
         Table t = PairedTable(
             absl::StrCat("Paired comparison of iteration caps — ", MethodLabel(m), ", ", s),
             absl::StrCat("paired-caps-", Slug(m), "-", Slug(s)));
         for (int cap : caps) {
-          if (cap == headline_cap_) continue;
-          AddPairedRow(&t, absl::StrCat("cap ", headline_cap_), absl::StrCat("cap ", cap),
-                       Headline(m, s, "", headline_cap_), Headline(m, s, "", cap),
+          if (cap == headline_cap()) continue;
+          AddPairedRow(&t, absl::StrCat("cap ", headline_cap()), absl::StrCat("cap ", cap),
+                       Headline(m, s, "", headline_cap()), Headline(m, s, "", cap),
                        absl::StrCat("paired-caps/", s, "/", m, "/", cap));
         }
         if (t.rows.empty()) continue;
@@ -629,17 +475,17 @@ class Builder {
   // one published-code behaviour turned on) against its base, on the headline cell.
   absl::StatusOr<std::vector<Table>> ScoringVariants() const {
     std::vector<v1::MethodSpec> resolved;
-    for (const v1::MethodSpec& m : spec_.methods()) {
+    for (const v1::MethodSpec& m : spec().methods()) {
       absl::StatusOr<v1::MethodSpec> r = episode::ResolveMethod(m);
       resolved.push_back(r.ok() ? *std::move(r) : m);
     }
     auto reported = [this](const std::string& m) {
-      return std::find(methods_.begin(), methods_.end(), m) != methods_.end();
+      return std::find(methods().begin(), methods().end(), m) != methods().end();
     };
     std::vector<Table> tables;
-    for (const std::string& s : suites_) {
+    for (const std::string& s : suites()) {
       Table t = PairedTable(absl::StrCat("Effect of each published-code behaviour on SR and "
-                                         "completeness (cap ", headline_cap_, ") — ", s),
+                                         "completeness (cap ", headline_cap(), ") — ", s),
                             absl::StrCat("scoring-variants-", Slug(s)));
       std::vector<std::string> overrides;
       for (int i = 0; i < static_cast<int>(resolved.size()); ++i) {
@@ -670,10 +516,10 @@ class Builder {
   // Figures, from the same cells and bootstrap seeds as the tables so the two always agree.
   absl::StatusOr<std::vector<Figure>> Figures() const {
     std::vector<Figure> figures;
-    for (const std::string& s : suites_) {
+    for (const std::string& s : suites()) {
       if (absl::Status st = CapFigures(s, &figures); !st.ok()) return st;
     }
-    for (const std::string& s : suites_) {
+    for (const std::string& s : suites()) {
       if (absl::Status st = FailureFigures(s, &figures); !st.ok()) return st;
     }
     return figures;
@@ -697,23 +543,23 @@ class Builder {
     sr.x_axis = completeness.x_axis = time.x_axis = price.x_axis = cap_axis;
     sr.y_axis = {"Success rate (%)", scoring::AxisFormat::kPercent, 0, 1};
     completeness.y_axis = {"Completeness (%)", scoring::AxisFormat::kPercent, 0, 1};
-    time.y_axis = {synthetic_ ? "Modelled LLM time per task (s)" : "LLM time per task (s)"};
+    time.y_axis = {synthetic() ? "Modelled LLM time per task (s)" : "LLM time per task (s)"};
     price.y_axis = {"API price per task (USD)"};
     std::string n_text;
-    for (const std::string& m : methods_) {
-      for (const std::string& c : configs_.at(m)) {
+    for (const std::string& m : methods()) {
+      for (const std::string& c : configs(m)) {
         std::set<int> caps;
-        for (const Outcome& o : all_) {
+        for (const Outcome& o : outcomes()) {
           if (o.method == m && o.config == c && o.suite == s) caps.insert(o.cap);
         }
         if (caps.size() < 2) continue;
         const std::string name =
-            configs_.at(m).size() > 1 ? absl::StrCat(m, " (config ", c, ")") : m;
+            configs(m).size() > 1 ? absl::StrCat(m, " (config ", c, ")") : m;
         auto sr_s = Named<scoring::LineSeries>(name), c_s = sr_s, t_s = sr_s, p_s = sr_s;
         for (int cap : caps) {
           auto cell = Headline(m, s, c, cap);
           if (cap == *caps.begin()) {
-            absl::StrAppend(&n_text, n_text.empty() ? "" : "; ", name, " ", N(cell));
+            absl::StrAppend(&n_text, n_text.empty() ? "" : "; ", name, " ", EpisodeCount(cell));
           }
           absl::StatusOr<scoring::Aggregate> a = scoring::AggregateEpisodes(
               Scores(cell), Options(absl::StrCat("caps/", m, "/", c, "/", s, "/", cap)));
@@ -757,9 +603,9 @@ class Builder {
     time.notes = {n_note, "Band: 95% Student t interval of the mean per episode, clipped at 0."};
     price.title = absl::StrCat("API price per task vs iteration cap — ", s);
     price.notes = time.notes;
-    if (synthetic_) time.notes.push_back(kModelledLatencyNote);
+    if (synthetic()) time.notes.push_back(kModelledLatencyNote);
     for (scoring::LinePlot* plot : {&sr, &completeness, &time, &price}) {
-      if (synthetic_) plot->banner = kSyntheticFigureBanner;
+      if (synthetic()) plot->banner = kSyntheticFigureBanner;
     }
     const std::string slug = Slug(s);
     // A run that cost nothing (the synthetic model, a local server without prices) would draw a
@@ -783,10 +629,10 @@ class Builder {
 
   absl::Status FailureFigures(const std::string& s, std::vector<Figure>* figures) const {
     bool labelled = false;
-    for (const Outcome& o : all_) labelled |= (o.suite == s && o.complexity != 0);
+    for (const Outcome& o : outcomes()) labelled |= (o.suite == s && o.complexity != 0);
     if (!labelled) return absl::OkStatus();
     std::vector<std::string> tasks;
-    for (const Outcome& o : all_) {
+    for (const Outcome& o : outcomes()) {
       if (o.suite == s && std::find(tasks.begin(), tasks.end(), o.task_id) == tasks.end())
         tasks.push_back(o.task_id);
     }
@@ -796,7 +642,7 @@ class Builder {
       if (prefix.empty() || !absl::StartsWith(t, prefix) || t.size() == prefix.size()) prefix.clear();
     }
     scoring::GroupedBars per_task;
-    per_task.title = absl::StrCat("Failed repetitions per task by method (cap ", headline_cap_,
+    per_task.title = absl::StrCat("Failed repetitions per task by method (cap ", headline_cap(),
                                   ") — ", s);
     for (const std::string& t : tasks) per_task.categories.push_back(t.substr(prefix.size()));
     per_task.x_axis.label = prefix.empty() ? "Task" : absl::StrCat("Task (", prefix, "N)");
@@ -806,17 +652,17 @@ class Builder {
                                                 v1::COMPLEXITY_HIGH, v1::COMPLEXITY_VERY_HIGH};
     scoring::GroupedBars failed;
     failed.title = absl::StrCat("Mean completeness of failed episodes per complexity (cap ",
-                                headline_cap_, ") — ", s);
+                                headline_cap(), ") — ", s);
     for (v1::Complexity c : levels) failed.categories.push_back(ComplexityLabel(c));
     failed.categories.push_back("Overall");
     failed.x_axis.label = "Task complexity";
     failed.y_axis = {"Completeness of failed episodes (%)", scoring::AxisFormat::kPercent, 0, 1};
     std::vector<std::string> counts;
     int reps = 0;
-    for (const std::string& m : methods_) {
+    for (const std::string& m : methods()) {
       auto cell = Headline(m, s);
       if (cell.empty()) continue;
-      counts.push_back(absl::StrCat(m, " ", N(cell)));
+      counts.push_back(absl::StrCat(m, " ", EpisodeCount(cell)));
       auto bars = Named<scoring::BarSeries>(MethodLabel(m));
       std::map<std::string, int> per_task_reps;
       for (const Outcome* o : cell) reps = std::max(reps, ++per_task_reps[o->task_id]);
@@ -860,7 +706,7 @@ class Builder {
                             "their number under it; no bar = no failed episode. Error bars: 95% "
                             "Student t interval of the mean, clipped to [0, 1] (none for one "
                             "episode)."};
-    if (synthetic_) per_task.banner = failed.banner = kSyntheticFigureBanner;
+    if (synthetic()) per_task.banner = failed.banner = kSyntheticFigureBanner;
     const std::string slug = Slug(s);
     if (absl::Status st = AddFigure(figures, absl::StrCat("failures-per-task-bars-", slug),
                                     per_task.title, scoring::RenderGroupedBars(per_task));
@@ -892,22 +738,6 @@ class Builder {
     keep(b, sa);
   }
 
-  static std::string Slug(const std::string& s) {
-    std::string out;
-    for (char ch : s) out.push_back(std::isalnum(static_cast<unsigned char>(ch)) ? ch : '-');
-    return out;
-  }
-
-  int headline_cap() const { return headline_cap_; }
-
- private:
-  const v1::SweepSpec& spec_;
-  std::vector<Outcome> all_;
-  bool synthetic_ = false;  // Figures carry the banner and say that latencies are modelled.
-  std::vector<std::string> suites_, methods_;
-  int headline_cap_ = 0;
-  std::map<std::string, std::string> headline_config_;
-  std::map<std::string, std::vector<std::string>> configs_;
 };
 
 absl::StatusOr<scoring::Interval> Wilson(int k, int n) {
