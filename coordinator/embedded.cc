@@ -11,6 +11,7 @@
 #include "absl/strings/cord.h"
 #include "absl/synchronization/notification.h"
 #include "absl/strings/str_cat.h"
+#include "base/rpc/status.h"
 #include "coordinator/cli/progress.h"
 #include "coordinator/finisher.h"
 #include "coordinator/planner.h"
@@ -187,8 +188,7 @@ absl::StatusOr<EmbeddedResult> RunEmbedded(const v1::SweepSpec& input,
     grpc::ClientContext ctx;
     grpc::Status s = stub->SubmitSweep(&ctx, req, &resp);
     if (!s.ok()) {
-      return storage_or(
-          absl::Status(static_cast<absl::StatusCode>(s.error_code()), s.error_message()));
+      return storage_or(rpc::FromGrpcStatus(s));
     }
     result.sweep_id = resp.sweep_id();
   }

@@ -15,12 +15,12 @@
 #include "absl/flags/parse.h"
 #include "absl/flags/usage.h"
 #include "absl/strings/str_join.h"
+#include "base/rpc/env_flags.h"
+#include "base/rpc/rpc_security.h"
 #include "base/version.h"
 #include "coordinator/finisher.h"
 #include "coordinator/metrics.h"
 #include "coordinator/server.h"
-#include "base/rpc/env_flags.h"
-#include "base/rpc/rpc_security.h"
 
 ABSL_FLAG(std::string, listen, "127.0.0.1:7411", "Address to serve on (host:port; port 0 = any)");
 ABSL_FLAG(std::string, health_listen, "",

@@ -13,9 +13,9 @@
 #include <string>
 
 #include "absl/status/statusor.h"
+#include "base/rpc/rpc_server.h"
 #include "coordinator/journal.h"
 #include "coordinator/service.h"
-#include "base/rpc/rpc_server.h"
 
 namespace uavfarm::coordinator {
 

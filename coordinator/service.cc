@@ -5,15 +5,11 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/time/clock.h"
+#include "base/rpc/status.h"
 #include "coordinator/planner.h"
 
 namespace uavfarm::coordinator {
 namespace {
-
-grpc::Status ToGrpc(const absl::Status& s) {
-  if (s.ok()) return grpc::Status::OK;
-  return grpc::Status(static_cast<grpc::StatusCode>(s.code()), std::string(s.message()));
-}
 
 double WallSeconds() { return absl::ToDoubleSeconds(absl::Now() - absl::UnixEpoch()); }
 
@@ -34,12 +30,12 @@ grpc::Status CoordinatorService::SubmitSweep(grpc::ServerContext*,
                                      options_.max_spec_bytes, " bytes per spec"));
   }
   absl::StatusOr<LoadedSweep> loaded = LoadSweep(request->spec(), options_.context);
-  if (!loaded.ok()) return ToGrpc(loaded.status());
+  if (!loaded.ok()) return rpc::ToGrpcStatus(loaded.status());
   const std::string sweep_id = SweepIdFor(request->spec());
   // A sweep already journalled resumes, so only a new one counts against the open sweeps.
   if (options_.max_open_sweeps > 0 && !journal_->GetSweep(sweep_id).ok()) {
     absl::StatusOr<std::vector<SweepRow>> sweeps = journal_->ListSweeps();
-    if (!sweeps.ok()) return ToGrpc(sweeps.status());
+    if (!sweeps.ok()) return rpc::ToGrpcStatus(sweeps.status());
     int open = 0;
     for (const SweepRow& row : *sweeps) open += row.state == v1::SWEEP_RUNNING ? 1 : 0;
     if (open >= options_.max_open_sweeps) {
@@ -54,11 +50,11 @@ grpc::Status CoordinatorService::SubmitSweep(grpc::ServerContext*,
                                    : kDefaultMaxEpisodesPerSweep;
   absl::StatusOr<std::vector<v1::EpisodeSpec>> episodes =
       PlanEpisodes(*loaded, sweep_id, max_episodes);
-  if (!episodes.ok()) return ToGrpc(episodes.status());
+  if (!episodes.ok()) return rpc::ToGrpcStatus(episodes.status());
   absl::Status created =
       journal_->CreateSweep(sweep_id, request->spec(), *episodes, options_.now());
   if (!created.ok() && created.code() != absl::StatusCode::kAlreadyExists) {
-    return ToGrpc(created);
+    return rpc::ToGrpcStatus(created);
   }
   response->set_sweep_id(sweep_id);
   response->set_episodes(static_cast<int>(episodes->size()));
@@ -136,7 +132,7 @@ grpc::Status CoordinatorService::GetSweep(grpc::ServerContext*,
                                           const v1::GetSweepRequest* request,
                                           v1::SweepStatus* response) {
   absl::StatusOr<v1::SweepStatus> s = Status(request->sweep_id());
-  if (!s.ok()) return ToGrpc(s.status());
+  if (!s.ok()) return rpc::ToGrpcStatus(s.status());
   *response = *std::move(s);
   return grpc::Status::OK;
 }
@@ -152,7 +148,7 @@ grpc::Status CoordinatorService::WatchSweep(grpc::ServerContext* context,
       seen = state_changes_;
     }
     absl::StatusOr<v1::SweepStatus> s = Status(request->sweep_id());
-    if (!s.ok()) return ToGrpc(s.status());
+    if (!s.ok()) return rpc::ToGrpcStatus(s.status());
     const std::string bytes = s->SerializeAsString();
     if (bytes != last) {
       if (!writer->Write(*s)) return grpc::Status::OK;
@@ -174,7 +170,7 @@ grpc::Status CoordinatorService::CancelSweep(grpc::ServerContext*,
                                              const v1::CancelSweepRequest* request,
                                              v1::CancelSweepResponse* response) {
   absl::StatusOr<int> n = journal_->Cancel(request->sweep_id(), options_.now());
-  if (!n.ok()) return ToGrpc(n.status());
+  if (!n.ok()) return rpc::ToGrpcStatus(n.status());
   NoteSweepStateChanged();
   response->set_cancelled(*n);
   return grpc::Status::OK;
@@ -184,11 +180,11 @@ grpc::Status CoordinatorService::ResumeSweep(grpc::ServerContext*,
                                              const v1::ResumeSweepRequest* request,
                                              v1::ResumeSweepResponse* response) {
   absl::StatusOr<int> n = journal_->Resume(request->sweep_id());
-  if (!n.ok()) return ToGrpc(n.status());
+  if (!n.ok()) return rpc::ToGrpcStatus(n.status());
   NoteSweepStateChanged();
   response->set_resumed(*n);
   // A resumed sweep whose every episode had already ended is complete as it stands.
-  if (absl::Status s = MaybeFinish(request->sweep_id()); !s.ok()) return ToGrpc(s);
+  if (absl::Status s = MaybeFinish(request->sweep_id()); !s.ok()) return rpc::ToGrpcStatus(s);
   return grpc::Status::OK;
 }
 
@@ -201,7 +197,7 @@ grpc::Status CoordinatorService::LeaseEpisodes(grpc::ServerContext*,
   const int max = std::clamp(request->max_episodes(), 1, 64);
   absl::StatusOr<std::vector<LeaseRow>> leases =
       journal_->Lease(request->worker_id(), max, options_.now(), options_.lease_ttl_s);
-  if (!leases.ok()) return ToGrpc(leases.status());
+  if (!leases.ok()) return rpc::ToGrpcStatus(leases.status());
   if (leases->empty()) FinishIdleSweeps();
   for (LeaseRow& row : *leases) {
     v1::Lease* lease = response->add_leases();
@@ -218,7 +214,7 @@ grpc::Status CoordinatorService::Heartbeat(grpc::ServerContext*,
   std::vector<std::string> ids(request->lease_ids().begin(), request->lease_ids().end());
   absl::StatusOr<std::vector<std::string>> lost =
       journal_->Heartbeat(request->worker_id(), ids, options_.now(), options_.lease_ttl_s);
-  if (!lost.ok()) return ToGrpc(lost.status());
+  if (!lost.ok()) return rpc::ToGrpcStatus(lost.status());
   for (std::string& id : *lost) response->add_expired_lease_ids(std::move(id));
   return grpc::Status::OK;
 }
@@ -236,7 +232,7 @@ grpc::Status CoordinatorService::ReportEpisode(grpc::ServerContext*,
   }
   const double now = options_.now();
   absl::StatusOr<CommitOutcome> outcome = journal_->Commit(request->lease_id(), result, now);
-  if (!outcome.ok()) return ToGrpc(outcome.status());
+  if (!outcome.ok()) return rpc::ToGrpcStatus(outcome.status());
   if (*outcome == CommitOutcome::kUnknownLease) {
     return grpc::Status(grpc::StatusCode::NOT_FOUND,
                         absl::StrCat("unknown episode '", result.episode_id(), "'"));
@@ -320,7 +316,7 @@ grpc::Status CoordinatorService::GetReport(grpc::ServerContext*,
                         absl::StrCat("unknown sweep id '", request->sweep_id(), "'"));
   }
   absl::StatusOr<std::string> content = journal_->GetReport(request->sweep_id(), format);
-  if (!content.ok()) return ToGrpc(content.status());
+  if (!content.ok()) return rpc::ToGrpcStatus(content.status());
   response->set_content(*content);
   absl::StatusOr<std::string> marker = journal_->GetReport(request->sweep_id(), "synthetic");
   response->set_synthetic(marker.ok() && *marker == "1");

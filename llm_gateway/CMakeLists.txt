@@ -28,7 +28,7 @@ target_link_libraries(uavfarm_gateway
          absl::synchronization absl::time
   PRIVATE CURL::libcurl SQLite::SQLite3 OpenSSL::Crypto PkgConfig::HTTPLIB
           nlohmann_json::nlohmann_json gRPC::grpc++ gRPC::grpc++_reflection absl::cleanup Threads::Threads
-          uavfarm_synthetic)
+          uavfarm_synthetic uavfarm_base_rpc)
 add_subdirectory(providers/synthetic)
 
 add_executable(uavfarm-gateway main.cc)

@@ -11,16 +11,13 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/time/clock.h"
+#include "base/rpc/status.h"
 #include "llm_gateway/auth.h"
 #include "llm_gateway/retry.h"
 #include "uavfarm/v1/llm.grpc.pb.h"
 
 namespace uavfarm::gateway {
 namespace {
-
-grpc::Status ToGrpc(const absl::Status& s) {
-  return grpc::Status(static_cast<grpc::StatusCode>(s.code()), std::string(s.message()));
-}
 
 class LlmGatewayService final : public v1::LlmGateway::Service {
  public:
@@ -50,7 +47,7 @@ class LlmGatewayService final : public v1::LlmGateway::Service {
             std::string(kRetryAfterMsMetadata),
             std::to_string(absl::ToInt64Milliseconds(absl::Ceil(*wait, absl::Milliseconds(1)))));
       }
-      return ToGrpc(reply.status());
+      return rpc::ToGrpcStatus(reply.status());
     }
     *response = *std::move(reply);
     return grpc::Status::OK;

@@ -1,7 +1,7 @@
 # base/rpc: how every farm service serves and calls gRPC — TLS, bearer token, health checking,
 # reflection, environment fallbacks for flags, and absl::Status <-> grpc::Status. The only part
 # of base that links gRPC, so the pure base targets stay light.
-add_library(uavfarm_base_rpc env_flags.cc rpc_security.cc rpc_server.cc)
+add_library(uavfarm_base_rpc env_flags.cc rpc_security.cc rpc_server.cc status.cc)
 uavfarm_target(uavfarm_base_rpc)
 target_link_libraries(uavfarm_base_rpc PUBLIC gRPC::grpc++ gRPC::grpc++_reflection absl::status
   absl::statusor absl::strings absl::time absl::flags absl::flags_reflection)

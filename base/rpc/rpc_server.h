@@ -17,9 +17,9 @@
 
 #include "absl/status/statusor.h"
 #include "absl/time/time.h"
+#include "base/rpc/rpc_security.h"
 #include "grpcpp/channel.h"
 #include "grpcpp/server.h"
-#include "base/rpc/rpc_security.h"
 
 namespace uavfarm::rpc {
 

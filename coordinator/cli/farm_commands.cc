@@ -11,6 +11,8 @@
 #include "absl/strings/str_cat.h"
 #include "absl/time/clock.h"
 #include "absl/time/time.h"
+#include "base/rpc/rpc_security.h"
+#include "base/rpc/status.h"
 #include "coordinator/cli/commands.h"
 #include "coordinator/cli/progress.h"
 #include "coordinator/cli/run_lookup.h"
@@ -18,9 +20,8 @@
 #include "coordinator/preflight.h"
 #include "coordinator/report.h"
 #include "coordinator/spec.h"
-#include "llm_gateway/config.h"
-#include "base/rpc/rpc_security.h"
 #include "grpcpp/create_channel.h"
+#include "llm_gateway/config.h"
 #include "uavfarm/v1/farm.grpc.pb.h"
 #include "uavfarm/v1/llm.grpc.pb.h"
 
@@ -102,8 +103,7 @@ absl::Status PreflightOverRpc(const v1::SweepSpec& spec) {
           " (--gateway ADDR names it)"));
     }
     if (resp.checks_size() != 1 || resp.checks(0).code() == 0) return absl::OkStatus();
-    return absl::Status(static_cast<absl::StatusCode>(resp.checks(0).code()),
-                        resp.checks(0).error());
+    return rpc::StatusFromCode(resp.checks(0).code(), resp.checks(0).error());
   });
 }
 

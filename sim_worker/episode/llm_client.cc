@@ -9,6 +9,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/time/clock.h"
 #include "absl/time/time.h"
+#include "base/rpc/status.h"
 #include "grpcpp/client_context.h"
 #include "grpcpp/create_channel.h"
 #include "grpcpp/security/credentials.h"
@@ -86,7 +87,7 @@ absl::StatusOr<v1::CompleteResponse> LlmClient::CallOnce(const v1::CompleteReque
           Milliseconds(absl::string_view(after->second.data(), after->second.size()));
     }
   }
-  return absl::Status(static_cast<absl::StatusCode>(status.error_code()), status.error_message());
+  return rpc::FromGrpcStatus(status);
 }
 
 absl::StatusOr<v1::CompleteResponse> LlmClient::Complete(

@@ -10,7 +10,7 @@ if(TARGET uavfarm_episode_loop)
   add_library(uavfarm_execute execute_service.cc)
   uavfarm_target(uavfarm_execute)
   target_link_libraries(uavfarm_execute PUBLIC uavfarm_protos uavfarm_episode_loop
-    uavfarm_observe uavfarm_scoring gRPC::grpc++)
+    uavfarm_observe uavfarm_scoring uavfarm_base_rpc gRPC::grpc++)
 
   add_executable(uavfarm-worker main.cc)
   uavfarm_target(uavfarm-worker)

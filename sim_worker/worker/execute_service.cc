@@ -2,6 +2,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
+#include "base/rpc/status.h"
 #include "scoring/match.h"
 #include "sim_worker/episode/flight.h"
 #include "sim_worker/observe/render.h"
@@ -49,10 +50,7 @@ absl::StatusOr<v1::ExecuteResponse> Execute(const v1::ExecuteRequest& request) {
 grpc::Status ExecuteService::Execute(grpc::ServerContext*, const v1::ExecuteRequest* request,
                                      v1::ExecuteResponse* response) {
   absl::StatusOr<v1::ExecuteResponse> r = worker::Execute(*request);
-  if (!r.ok()) {
-    return grpc::Status(static_cast<grpc::StatusCode>(r.status().code()),
-                        std::string(r.status().message()));
-  }
+  if (!r.ok()) return rpc::ToGrpcStatus(r.status());
   *response = *std::move(r);
   return grpc::Status::OK;
 }

@@ -24,14 +24,14 @@
 #include "absl/strings/str_cat.h"
 #include "absl/synchronization/notification.h"
 #include "absl/time/time.h"
+#include "base/rpc/env_flags.h"
+#include "base/rpc/rpc_security.h"
+#include "base/rpc/rpc_server.h"
 #include "base/version.h"
 #include "sim_worker/episode/closed_loop.h"
-#include "base/rpc/env_flags.h"
 #include "sim_worker/worker/execute_service.h"
 #include "sim_worker/worker/in_flight_window.h"
 #include "sim_worker/worker/pull_loop.h"
-#include "base/rpc/rpc_security.h"
-#include "base/rpc/rpc_server.h"
 
 ABSL_FLAG(std::string, coordinator, "127.0.0.1:7411", "Coordinator address (host:port)");
 ABSL_FLAG(std::string, gateway, "127.0.0.1:7412", "LLM gateway gRPC address (host:port)");

@@ -20,9 +20,9 @@
 #include "absl/flags/parse.h"
 #include "absl/strings/str_join.h"
 #include "absl/strings/str_split.h"
+#include "base/rpc/rpc_security.h"
 #include "coordinator/journal.h"
 #include "coordinator/spec.h"
-#include "base/rpc/rpc_security.h"
 #include "uavfarm/v1/farm.grpc.pb.h"
 
 ABSL_FLAG(std::string, coordinator, "127.0.0.1:7411", "Coordinator address");

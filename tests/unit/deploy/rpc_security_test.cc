@@ -12,13 +12,13 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/time/time.h"
+#include "base/rpc/env_flags.h"
+#include "base/rpc/rpc_security.h"
+#include "base/rpc/rpc_server.h"
 #include "coordinator/server.h"
 #include "gmock/gmock.h"
 #include "grpcpp/create_channel.h"
 #include "gtest/gtest.h"
-#include "base/rpc/env_flags.h"
-#include "base/rpc/rpc_security.h"
-#include "base/rpc/rpc_server.h"
 #include "uavfarm/v1/farm.grpc.pb.h"
 
 ABSL_FLAG(int, deploy_test_port, 7, "A flag the environment tests set");
