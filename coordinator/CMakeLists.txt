@@ -15,6 +15,7 @@ add_library(uavfarm_coordinator
   report_cells.cc
   report_labels.cc
   report_page.cc
+  report_paired.cc
   report_prompts.cc
   run_dir.cc
   server.cc

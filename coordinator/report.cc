@@ -5,6 +5,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <future>
 #include <optional>
 #include <set>
@@ -19,6 +20,7 @@
 #include "coordinator/planner.h"
 #include "coordinator/report_cells.h"
 #include "coordinator/report_labels.h"
+#include "coordinator/report_paired.h"
 #include "coordinator/report_prompts.h"
 #include "nlohmann/json.hpp"
 #include "scoring/metrics.h"
@@ -40,7 +42,9 @@ using report_internal::kModelledLatencyNote;
 using report_internal::kSyntheticTableProvenance;
 using report_internal::Named;
 using report_internal::Outcome;
+using report_internal::PairedTables;
 using report_internal::Scores;
+using report_internal::ScoringVariantTables;
 using report_internal::Slug;
 
 class Builder : public report_internal::ReportCells {
@@ -340,179 +344,6 @@ class Builder : public report_internal::ReportCells {
     return tables;
   }
 
-  static Table PairedTable(std::string title, std::string label) {
-    Table t;
-    t.title = std::move(title);
-    t.label = std::move(label);
-    for (const char* h : {"A", "B", "ΔSR", "ΔSR 95% paired bootstrap", "ΔSR task-clustered SE",
-                          "ΔCompleteness", "ΔCompleteness 95% paired bootstrap",
-                          "ΔCompleteness task-clustered SE", "McNemar p",
-                          "Discordant (A only / B only)", "n (slots / tasks)"}) {
-      t.columns.push_back({h, absl::string_view(h).size() == 1 ? scoring::Align::kLeft
-                                                                : scoring::Align::kRight});
-    }
-    return t;
-  }
-
-  static void PairedNotes(Table* t) {
-    t->notes.push_back(absl::StrCat(
-        "Δ = A − B over the (task, repetition) slots both sides completed; n = those slots and "
-        "their tasks. Interval method: 95% paired bootstrap percentile, tasks resampled "
-        "(B = ", scoring::BootstrapOptions().resamples, "). Task-clustered SE: cluster-robust "
-        "standard error of the mean slot difference, cluster = task (docs/statistics.md)."));
-    t->notes.push_back("McNemar: exact, two-sided, on per-episode success (treats slots as "
-                       "independent; read it with the clustered SE).");
-  }
-
-  // Appends the row comparing `a` with `b` on their common slots; no row when they share none.
-  void AddPairedRow(Table* t, const std::string& a_label, const std::string& b_label,
-                    std::vector<const Outcome*> a, std::vector<const Outcome*> b,
-                    const std::string& seed_label) const {
-    CommonSlots(&a, &b);
-    if (a.empty() || b.empty()) return;
-    absl::StatusOr<scoring::MethodComparison> cmp =
-        scoring::CompareMethods(Scores(a), Scores(b), Options(seed_label));
-    if (!cmp.ok()) return;  // Not the same slots: no paired comparison.
-    std::map<std::pair<std::string, int>, const Outcome*> b_slot;
-    for (const Outcome* o : b) b_slot[{o->task_id, o->repetition}] = o;
-    std::map<std::string, size_t> task_index;
-    std::vector<std::vector<double>> d_sr, d_completeness;
-    for (const Outcome* o : a) {
-      const Outcome* ob = b_slot.at({o->task_id, o->repetition});
-      auto [it, added] = task_index.emplace(o->task_id, d_sr.size());
-      if (added) {
-        d_sr.emplace_back();
-        d_completeness.emplace_back();
-      }
-      d_sr[it->second].push_back(static_cast<double>(o->success) - ob->success);
-      d_completeness[it->second].push_back(o->completeness - ob->completeness);
-    }
-    auto se = [](const std::vector<std::vector<double>>& clusters) {
-      absl::StatusOr<scoring::ClusteredMean> m = scoring::ClusteredMeanStandardError(clusters);
-      return m.ok() ? Cell::Percent(m->clustered_se) : Cell::Text("n/a");
-    };
-    t->AddRow({Cell::Text(a_label), Cell::Text(b_label),
-               Cell::Percent(cmp->success_rate.mean_difference),
-               Cell::Range(cmp->success_rate.interval.lo, cmp->success_rate.interval.hi, 1,
-                           scoring::NumberFormat::kPercent),
-               se(d_sr), Cell::Percent(cmp->completeness.mean_difference),
-               Cell::Range(cmp->completeness.interval.lo, cmp->completeness.interval.hi, 1,
-                           scoring::NumberFormat::kPercent),
-               se(d_completeness), Cell::Number(cmp->success.p_value, 3),
-               Cell::Text(absl::StrCat(cmp->success.a_only, " / ", cmp->success.b_only)),
-               Cell::Text(absl::StrCat(a.size(), " / ", task_index.size()))});
-  }
-
-  absl::StatusOr<std::vector<Table>> Paired() const {
-    std::vector<Table> tables;
-    for (const std::string& s : suites()) {
-      if (methods().size() < 2) break;
-      Table t = PairedTable(
-          absl::StrCat("Paired comparison of methods (cap ", headline_cap(), ") — ", s),
-          absl::StrCat("paired-", Slug(s)));
-      for (size_t i = 0; i < methods().size(); ++i) {
-        for (size_t j = i + 1; j < methods().size(); ++j) {
-          AddPairedRow(&t, MethodLabel(methods()[i]), MethodLabel(methods()[j]),
-                       Headline(methods()[i], s), Headline(methods()[j], s),
-                       absl::StrCat("paired/", s, "/", methods()[i], "/", methods()[j]));
-        }
-      }
-      if (t.rows.empty()) continue;
-      PairedNotes(&t);
-      tables.push_back(std::move(t));
-    }
-    // Evaluator configurations of one method, every pair.
-    for (const std::string& m : methods()) {
-      const auto& configs = ReportCells::configs(m);
-      if (configs.size() < 2) continue;
-      for (const std::string& s : suites()) {
-        Table t = PairedTable(absl::StrCat("Paired comparison of evaluator configurations — ", m,
-                                           " (cap ", headline_cap(), "), ", s),
-                              absl::StrCat("paired-configs-", Slug(m), "-", Slug(s)));
-        for (size_t i = 0; i < configs.size(); ++i) {
-          for (size_t j = i + 1; j < configs.size(); ++j) {
-            AddPairedRow(&t, absl::StrCat("config ", configs[i]),
-                         absl::StrCat("config ", configs[j]), Headline(m, s, configs[i]),
-                         Headline(m, s, configs[j]),
-                         absl::StrCat("paired-configs/", s, "/", m, "/", configs[i], "/",
-                                      configs[j]));
-          }
-        }
-        if (t.rows.empty()) continue;
-        PairedNotes(&t);
-        tables.push_back(std::move(t));
-      }
-    }
-    // Iteration caps of one method (headline configuration): every cap against the headline
-    // cap, which is the question "what does stopping earlier cost".
-    for (const std::string& m : methods()) {
-      for (const std::string& s : suites()) {
-        std::set<int> caps;
-        for (const Outcome& o : outcomes()) {
-          if (o.method == m && o.suite == s && o.config == headline_config(m)) caps.insert(o.cap);
-        }
-        if (caps.size() < 2 || !caps.count(headline_cap())) continue;
-        Table t = PairedTable(
-            absl::StrCat("Paired comparison of iteration caps — ", MethodLabel(m), ", ", s),
-            absl::StrCat("paired-caps-", Slug(m), "-", Slug(s)));
-        for (int cap : caps) {
-          if (cap == headline_cap()) continue;
-          AddPairedRow(&t, absl::StrCat("cap ", headline_cap()), absl::StrCat("cap ", cap),
-                       Headline(m, s, "", headline_cap()), Headline(m, s, "", cap),
-                       absl::StrCat("paired-caps/", s, "/", m, "/", cap));
-        }
-        if (t.rows.empty()) continue;
-        PairedNotes(&t);
-        t.notes.push_back("Caps share one run per episode, so cap k is the first k refinements "
-                          "of the same loop as the headline cap.");
-        tables.push_back(std::move(t));
-      }
-    }
-    return tables;
-  }
-
-  // Each scoring variant (a method that differs from another only in a scoring override, e.g.
-  // one published-code behaviour turned on) against its base, on the headline cell.
-  absl::StatusOr<std::vector<Table>> ScoringVariants() const {
-    std::vector<v1::MethodSpec> resolved;
-    for (const v1::MethodSpec& m : spec().methods()) {
-      absl::StatusOr<v1::MethodSpec> r = episode::ResolveMethod(m);
-      resolved.push_back(r.ok() ? *std::move(r) : m);
-    }
-    auto reported = [this](const std::string& m) {
-      return std::find(methods().begin(), methods().end(), m) != methods().end();
-    };
-    std::vector<Table> tables;
-    for (const std::string& s : suites()) {
-      Table t = PairedTable(absl::StrCat("Effect of each published-code behaviour on SR and "
-                                         "completeness (cap ", headline_cap(), ") — ", s),
-                            absl::StrCat("scoring-variants-", Slug(s)));
-      std::vector<std::string> overrides;
-      for (int i = 0; i < static_cast<int>(resolved.size()); ++i) {
-        const int base = ScoringVariantBase(resolved, i);
-        if (base < 0) continue;
-        const std::string& v = resolved[i].name();
-        const std::string& b = resolved[base].name();
-        if (!reported(v) || !reported(b)) continue;
-        const size_t rows = t.rows.size();
-        AddPairedRow(&t, MethodLabel(v), MethodLabel(b), Headline(v, s), Headline(b, s),
-                     absl::StrCat("scoring-variants/", s, "/", v, "/", b));
-        if (t.rows.size() > rows) {
-          overrides.push_back(absl::StrCat(v, ": ", resolved[i].scoring().ShortDebugString()));
-        }
-      }
-      if (t.rows.empty()) continue;
-      PairedNotes(&t);
-      t.notes.push_back(absl::StrCat(
-          "A is B with a scoring override merged over the sweep's scoring (",
-          absl::StrJoin(overrides, "; "), "). A draws B's LLM seeds, so Δ is what the override "
-          "does to the same tasks and repetitions: the behaviour's effect, the loop's reaction "
-          "to the observations it changes included (docs/scoring.md, \"Quirk ablation\")."));
-      tables.push_back(std::move(t));
-    }
-    return tables;
-  }
-
   // Figures, from the same cells and bootstrap seeds as the tables so the two always agree.
   absl::StatusOr<std::vector<Figure>> Figures() const {
     std::vector<Figure> figures;
@@ -715,27 +546,6 @@ class Builder : public report_internal::ReportCells {
     }
     return AddFigure(figures, absl::StrCat("failed-completeness-bars-", slug), failed.title,
                      scoring::RenderGroupedBars(failed));
-  }
-
- public:
-  // Keeps only the (task, repetition) slots both sides have, so a failed episode on one side
-  // drops that slot from the comparison instead of the whole comparison.
-  static void CommonSlots(std::vector<const Outcome*>* a, std::vector<const Outcome*>* b) {
-    auto slots = [](const std::vector<const Outcome*>& v) {
-      std::set<std::pair<std::string, int>> s;
-      for (const Outcome* o : v) s.insert({o->task_id, o->repetition});
-      return s;
-    };
-    const auto sa = slots(*a), sb = slots(*b);
-    auto keep = [](std::vector<const Outcome*>* v, const std::set<std::pair<std::string, int>>& other) {
-      v->erase(std::remove_if(v->begin(), v->end(),
-                              [&](const Outcome* o) {
-                                return !other.count({o->task_id, o->repetition});
-                              }),
-               v->end());
-    };
-    keep(a, sb);
-    keep(b, sa);
   }
 
 };
@@ -1084,10 +894,12 @@ absl::StatusOr<Report> BuildReport(const v1::SweepSpec& spec, const std::string&
     const Builder b(spec, std::move(outcomes), report.synthetic);
     auto summary = std::async(std::launch::async, [&b] { return b.MethodSummary(); });
     std::vector<std::future<absl::StatusOr<std::vector<Table>>>> parts;
-    for (auto part : {&Builder::TaskSpread, &Builder::FailedByComplexity,
-                      &Builder::Configurations, &Builder::Caps, &Builder::Paired,
-                      &Builder::ScoringVariants}) {
-      parts.push_back(std::async(std::launch::async, [&b, part] { return (b.*part)(); }));
+    using Part = std::function<absl::StatusOr<std::vector<Table>>()>;
+    for (const Part& part : std::vector<Part>{
+             [&b] { return b.TaskSpread(); }, [&b] { return b.FailedByComplexity(); },
+             [&b] { return b.Configurations(); }, [&b] { return b.Caps(); },
+             [&b] { return PairedTables(b); }, [&b] { return ScoringVariantTables(b); }}) {
+      parts.push_back(std::async(std::launch::async, part));
     }
     auto figures = std::async(std::launch::async, [&b] { return b.Figures(); });
     absl::StatusOr<Table> first = summary.get();
