@@ -14,6 +14,7 @@ add_library(uavfarm_coordinator
   report.cc
   report_cells.cc
   report_labels.cc
+  report_methods.cc
   report_page.cc
   report_paired.cc
   report_prompts.cc

@@ -20,6 +20,7 @@
 #include "coordinator/planner.h"
 #include "coordinator/report_cells.h"
 #include "coordinator/report_labels.h"
+#include "coordinator/report_methods.h"
 #include "coordinator/report_paired.h"
 #include "coordinator/report_prompts.h"
 #include "nlohmann/json.hpp"
@@ -41,113 +42,17 @@ using report_internal::EpisodeCount;
 using report_internal::kModelledLatencyNote;
 using report_internal::kSyntheticTableProvenance;
 using report_internal::Named;
+using report_internal::MethodSummaryTable;
 using report_internal::Outcome;
 using report_internal::PairedTables;
 using report_internal::Scores;
 using report_internal::ScoringVariantTables;
 using report_internal::Slug;
+using report_internal::TaskSpreadTables;
 
 class Builder : public report_internal::ReportCells {
  public:
   using ReportCells::ReportCells;
-
-  absl::StatusOr<Table> MethodSummary() const {
-    Table t;
-    t.title = absl::StrCat("Success rate and completeness per method (cap ", headline_cap(), ")");
-    t.label = "methods";
-    t.columns.push_back({"Method", scoring::Align::kLeft});
-    for (const std::string& s : suites()) {
-      t.groups.push_back({s, 4});
-      t.columns.push_back({"SR"});
-      t.columns.push_back({"SR 95% Wilson"});
-      t.columns.push_back({"Completeness"});
-      t.columns.push_back({"Completeness 95% bootstrap"});
-    }
-    t.groups.insert(t.groups.begin(), scoring::ColumnGroup{"", 1});
-    std::map<std::string, std::vector<std::string>> counts;
-    for (const std::string& m : methods()) {
-      scoring::Row& row = t.AddRow({Cell::Text(MethodLabel(m))});
-      for (const std::string& s : suites()) {
-        auto cell = Headline(m, s);
-        if (cell.empty()) {
-          row.cells.insert(row.cells.end(), 4, Cell::Empty());
-          continue;
-        }
-        // The caps table's seed for this cell, so both print the same interval.
-        absl::StatusOr<scoring::Aggregate> a = scoring::AggregateEpisodes(
-            Scores(cell), Options(absl::StrCat("caps/", m, "/", headline_config(m), "/", s,
-                                               "/", headline_cap())));
-        if (!a.ok()) return a.status();
-        row.cells.push_back(Cell::Percent(a->success_rate).Episodes(EpisodesOf(m, s)));
-        row.cells.push_back(Cell::Range(a->success_wilson.lo, a->success_wilson.hi, 1,
-                                        scoring::NumberFormat::kPercent));
-        row.cells.push_back(Cell::Percent(a->completeness).Episodes(EpisodesOf(m, s)));
-        row.cells.push_back(Cell::Range(a->completeness_bootstrap.lo,
-                                        a->completeness_bootstrap.hi, 1,
-                                        scoring::NumberFormat::kPercent));
-        counts[s].push_back(absl::StrCat(m, " ", EpisodeCount(cell)));
-      }
-    }
-    for (const std::string& s : suites()) {
-      t.notes.push_back(absl::StrCat("n on ", s, " (episodes, tasks × repetitions): ",
-                                     absl::StrJoin(counts[s], "; "), "."));
-    }
-    t.notes.push_back("SR = share of episodes with completeness 1; means over tasks × repetitions.");
-    t.notes.push_back(absl::StrCat(
-        "Interval method: SR 95% Wilson score over episodes (treats them as independent); "
-        "completeness 95% bootstrap percentile, episodes resampled, B = ",
-        scoring::BootstrapOptions().resamples,
-        ". Differences between methods: the paired comparison tables."));
-    return t;
-  }
-
-  absl::StatusOr<std::vector<Table>> TaskSpread() const {
-    std::vector<Table> tables;
-    for (const std::string& s : suites()) {
-      std::vector<scoring::MethodTaskSpread> spreads;
-      std::vector<std::string> spread_methods;  // The method of each spread.
-      std::vector<std::string> counts;
-      int reps = 0;
-      for (const std::string& m : methods()) {
-        auto cell = Headline(m, s);
-        if (cell.empty()) continue;
-        counts.push_back(absl::StrCat(m, " ", EpisodeCount(cell)));
-        const auto options = Options(absl::StrCat("spread/", s, "/", m));
-        absl::StatusOr<std::vector<scoring::TaskSummary>> tasks =
-            scoring::SummarizeTasks(Scores(cell), options);
-        if (!tasks.ok()) return tasks.status();
-        absl::StatusOr<scoring::Aggregate> overall =
-            scoring::AggregateEpisodes(Scores(cell), options);
-        if (!overall.ok()) return overall.status();
-        for (const auto& task : *tasks) reps = std::max(reps, task.repetitions);
-        spreads.push_back({MethodLabel(m), *std::move(tasks), *overall});
-        spread_methods.push_back(m);
-      }
-      if (spreads.empty() || reps < 2) continue;
-      const bool has_clgsce =
-          std::find(methods().begin(), methods().end(), "clgsce") != methods().end();
-      absl::StatusOr<Table> t = scoring::TaskSpreadTable(
-          absl::StrCat("Per-task standard deviation and 95% interval of completeness — ", s),
-          spreads, Options("spread"), has_clgsce ? MethodLabel("clgsce") : "");
-      if (!t.ok()) continue;  // Methods ran on different tasks: no common table.
-      t->label = absl::StrCat("spread-", Slug(s));
-      // Each task's cells stand for that task's repetitions; the overall row for all of them.
-      for (size_t r = 0; r < t->rows.size(); ++r) {
-        const bool overall = r + 1 == t->rows.size();
-        const std::string task = overall ? "" : t->rows[r].cells[0].text;
-        for (size_t k = 0; k < spread_methods.size(); ++k) {
-          const std::string episodes = EpisodesOf(spread_methods[k], s, "", -1, task);
-          t->rows[r].cells[1 + 2 * k].Episodes(episodes);
-          t->rows[r].cells[2 + 2 * k].Episodes(episodes);
-        }
-      }
-      t->notes.insert(t->notes.begin(), absl::StrCat("n per method (episodes, tasks × "
-                                                     "repetitions): ",
-                                                     absl::StrJoin(counts, "; "), "."));
-      tables.push_back(*std::move(t));
-    }
-    return tables;
-  }
 
   absl::StatusOr<std::vector<Table>> FailedByComplexity() const {
     std::vector<Table> tables;
@@ -892,11 +797,11 @@ absl::StatusOr<Report> BuildReport(const v1::SweepSpec& spec, const std::string&
     // bootstrap resampling, so they are computed side by side and assembled in a fixed order:
     // the report is the same as computed one part after another.
     const Builder b(spec, std::move(outcomes), report.synthetic);
-    auto summary = std::async(std::launch::async, [&b] { return b.MethodSummary(); });
+    auto summary = std::async(std::launch::async, [&b] { return MethodSummaryTable(b); });
     std::vector<std::future<absl::StatusOr<std::vector<Table>>>> parts;
     using Part = std::function<absl::StatusOr<std::vector<Table>>()>;
     for (const Part& part : std::vector<Part>{
-             [&b] { return b.TaskSpread(); }, [&b] { return b.FailedByComplexity(); },
+             [&b] { return TaskSpreadTables(b); }, [&b] { return b.FailedByComplexity(); },
              [&b] { return b.Configurations(); }, [&b] { return b.Caps(); },
              [&b] { return PairedTables(b); }, [&b] { return ScoringVariantTables(b); }}) {
       parts.push_back(std::async(std::launch::async, part));
