@@ -12,6 +12,7 @@ add_library(uavfarm_coordinator
   planner.cc
   preflight.cc
   report.cc
+  report_caps.cc
   report_cells.cc
   report_labels.cc
   report_methods.cc

@@ -20,6 +20,7 @@
 #include "coordinator/planner.h"
 #include "coordinator/report_cells.h"
 #include "coordinator/report_labels.h"
+#include "coordinator/report_caps.h"
 #include "coordinator/report_methods.h"
 #include "coordinator/report_paired.h"
 #include "coordinator/report_prompts.h"
@@ -37,7 +38,9 @@ namespace {
 using scoring::Cell;
 using scoring::Table;
 
+using report_internal::CapTables;
 using report_internal::ComplexityLabel;
+using report_internal::ConfigurationTables;
 using report_internal::EpisodeCount;
 using report_internal::kModelledLatencyNote;
 using report_internal::kSyntheticTableProvenance;
@@ -135,116 +138,6 @@ class Builder : public report_internal::ReportCells {
                                      absl::StrJoin(counts, "; "), "), cap ", headline_cap(), "."));
       f.notes.push_back("Interval method: none (counts of repetitions with completeness < 1).");
       tables.push_back(std::move(f));
-    }
-    return tables;
-  }
-
-  absl::StatusOr<std::vector<Table>> Configurations() const {
-    std::vector<Table> tables;
-    for (const std::string& m : methods()) {
-      const auto& configs = ReportCells::configs(m);
-      if (configs.size() < 2) continue;
-      Table t;
-      t.title = absl::StrCat("Evaluator configurations — ", m, " (cap ", headline_cap(), ")");
-      t.label = absl::StrCat("configs-", Slug(m));
-      t.columns.push_back({"Configuration", scoring::Align::kLeft});
-      t.columns.push_back({"Parts", scoring::Align::kLeft});
-      t.groups.push_back({"", 2});
-      for (const std::string& s : suites()) {
-        t.groups.push_back({s, 2});
-        t.columns.push_back({"SR"});
-        t.columns.push_back({"Completeness"});
-      }
-      std::vector<std::string> counts;
-      for (const std::string& c : configs) {
-        std::string parts;
-        for (const v1::EvaluatorConfig& ec : spec().evaluator_configs()) {
-          if (ec.name() == c) parts = absl::StrJoin(ec.parts(), "+");
-        }
-        scoring::Row& row = t.AddRow({Cell::Text(c), Cell::Text(parts)});
-        for (const std::string& s : suites()) {
-          auto cell = Headline(m, s, c);
-          if (cell.empty()) {
-            row.cells.push_back(Cell::Empty());
-            row.cells.push_back(Cell::Empty());
-            continue;
-          }
-          absl::StatusOr<scoring::Aggregate> a = scoring::AggregateEpisodes(Scores(cell));
-          if (!a.ok()) return a.status();
-          row.cells.push_back(Cell::Percent(a->success_rate).Episodes(EpisodesOf(m, s, c)));
-          row.cells.push_back(Cell::Percent(a->completeness).Episodes(EpisodesOf(m, s, c)));
-          counts.push_back(absl::StrCat(c, " on ", s, " ", EpisodeCount(cell)));
-        }
-      }
-      t.notes.push_back(absl::StrCat("n (episodes, tasks × repetitions): ",
-                                     absl::StrJoin(counts, "; "), "."));
-      t.notes.push_back("Interval method: none (point estimates); the paired comparison of "
-                        "configurations carries paired intervals.");
-      tables.push_back(std::move(t));
-    }
-    return tables;
-  }
-
-  absl::StatusOr<std::vector<Table>> Caps() const {
-    std::vector<Table> tables;
-    for (const std::string& m : methods()) {
-      for (const std::string& c : configs(m)) {
-        for (const std::string& s : suites()) {
-          std::set<int> caps;
-          for (const Outcome& o : outcomes()) {
-            if (o.method == m && o.config == c && o.suite == s) caps.insert(o.cap);
-          }
-          if (caps.size() < 2) continue;
-          Table t;
-          t.title = absl::StrCat("Results per iteration cap — ", m,
-                                 configs(m).size() > 1 ? absl::StrCat(" (config ", c, ")") : "",
-                                 ", ", s);
-          t.label = absl::StrCat("caps-", Slug(m), configs(m).size() > 1 ? "-" + Slug(c) : "",
-                                 "-", Slug(s));
-          for (const char* h : {"Cap", "SR", "SR 95% Wilson", "Completeness",
-                                "Completeness 95% bootstrap",
-                                synthetic() ? "Modelled LLM time / task (s)" : "LLM time / task (s)",
-                                "Price / task (USD)", "Tokens / task"}) {
-            t.columns.push_back({h});
-          }
-          std::string n_text;
-          for (int cap : caps) {
-            auto cell = Headline(m, s, c, cap);
-            if (n_text.empty()) n_text = EpisodeCount(cell);
-            absl::StatusOr<scoring::Aggregate> a = scoring::AggregateEpisodes(
-                Scores(cell), Options(absl::StrCat("caps/", m, "/", c, "/", s, "/", cap)));
-            if (!a.ok()) return a.status();
-            double latency = 0, cost = 0, tokens = 0;
-            for (const Outcome* o : cell) {
-              latency += o->latency_s;
-              cost += o->cost_usd;
-              tokens += static_cast<double>(o->tokens);
-            }
-            const double n = static_cast<double>(cell.size());
-            const std::string episodes = EpisodesOf(m, s, c, cap);
-            t.AddRow({Cell::Number(cap, 0).Episodes(episodes),
-                      Cell::Percent(a->success_rate).Episodes(episodes),
-                      Cell::Range(a->success_wilson.lo, a->success_wilson.hi, 1,
-                                  scoring::NumberFormat::kPercent),
-                      Cell::Percent(a->completeness),
-                      Cell::Range(a->completeness_bootstrap.lo, a->completeness_bootstrap.hi, 1,
-                                  scoring::NumberFormat::kPercent),
-                      Cell::Number(latency / n, 2), Cell::Number(cost / n, 4),
-                      Cell::Number(tokens / n, 0)});
-          }
-          t.notes.push_back(absl::StrCat(
-              "Caps share one run per episode (the loop capped at k is the first k iterations "
-              "of the loop capped at ", *caps.rbegin(), "), so the points are paired, not "
-              "independent."));
-          t.notes.push_back(absl::StrCat(
-              "n per cap: ", n_text, " episodes. SR interval: Wilson score 95% over episodes "
-              "(treats them as independent); completeness interval: 95% bootstrap percentile, "
-              "episodes resampled, B = ", scoring::BootstrapOptions().resamples,
-              ". Time, price and tokens are means per episode (one task run)."));
-          if (synthetic()) t.notes.push_back(kModelledLatencyNote);
-          tables.push_back(std::move(t));
-        }
-      }
     }
     return tables;
   }
@@ -802,7 +695,7 @@ absl::StatusOr<Report> BuildReport(const v1::SweepSpec& spec, const std::string&
     using Part = std::function<absl::StatusOr<std::vector<Table>>()>;
     for (const Part& part : std::vector<Part>{
              [&b] { return TaskSpreadTables(b); }, [&b] { return b.FailedByComplexity(); },
-             [&b] { return b.Configurations(); }, [&b] { return b.Caps(); },
+             [&b] { return ConfigurationTables(b); }, [&b] { return CapTables(b); },
              [&b] { return PairedTables(b); }, [&b] { return ScoringVariantTables(b); }}) {
       parts.push_back(std::async(std::launch::async, part));
     }
