@@ -20,6 +20,7 @@
 #include "coordinator/planner.h"
 #include "coordinator/report_cells.h"
 #include "coordinator/report_labels.h"
+#include "coordinator/report_failures.h"
 #include "coordinator/report_caps.h"
 #include "coordinator/report_methods.h"
 #include "coordinator/report_paired.h"
@@ -42,6 +43,7 @@ using report_internal::CapTables;
 using report_internal::ComplexityLabel;
 using report_internal::ConfigurationTables;
 using report_internal::EpisodeCount;
+using report_internal::FailureTables;
 using report_internal::kModelledLatencyNote;
 using report_internal::kSyntheticTableProvenance;
 using report_internal::Named;
@@ -56,91 +58,6 @@ using report_internal::TaskSpreadTables;
 class Builder : public report_internal::ReportCells {
  public:
   using ReportCells::ReportCells;
-
-  absl::StatusOr<std::vector<Table>> FailedByComplexity() const {
-    std::vector<Table> tables;
-    const std::vector<v1::Complexity> levels = {v1::COMPLEXITY_LOW, v1::COMPLEXITY_MEDIUM,
-                                                v1::COMPLEXITY_HIGH, v1::COMPLEXITY_VERY_HIGH};
-    for (const std::string& s : suites()) {
-      bool labelled = false;
-      for (const Outcome& o : outcomes()) labelled |= (o.suite == s && o.complexity != 0);
-      if (!labelled) continue;
-      Table t;
-      t.title = absl::StrCat("Mean completeness of failed episodes per complexity — ", s);
-      t.label = absl::StrCat("failed-complexity-", Slug(s));
-      t.columns.push_back({"Method", scoring::Align::kLeft});
-      for (v1::Complexity c : levels) t.columns.push_back({ComplexityLabel(c)});
-      t.columns.push_back({"Overall"});
-      t.columns.push_back({"Failed episodes"});
-      t.columns.push_back({"Failed tasks"});
-      std::vector<std::string> counts;
-      for (const std::string& m : methods()) {
-        auto cell = Headline(m, s);
-        if (cell.empty()) continue;
-        counts.push_back(absl::StrCat(m, " ", EpisodeCount(cell)));
-        scoring::Row& row = t.AddRow({Cell::Text(MethodLabel(m))});
-        std::vector<double> all_failed;
-        std::set<std::string> failed_tasks;
-        for (v1::Complexity c : levels) {
-          std::vector<double> failed;
-          for (const Outcome* o : cell) {
-            if (o->complexity == c && !o->success) failed.push_back(o->completeness);
-          }
-          row.cells.push_back(failed.empty() ? Cell::Text("—")
-                                             : Cell::Percent(scoring::Mean(failed)));
-        }
-        for (const Outcome* o : cell) {
-          if (!o->success) {
-            all_failed.push_back(o->completeness);
-            failed_tasks.insert(o->task_id);
-          }
-        }
-        const std::string failed_episodes = EpisodesOf(m, s, "", -1, "", /*failed=*/true);
-        row.cells.push_back(all_failed.empty() ? Cell::Text("—")
-                                               : Cell::Percent(scoring::Mean(all_failed))
-                                                     .Episodes(failed_episodes));
-        row.cells.push_back(
-            Cell::Number(static_cast<double>(all_failed.size()), 0).Episodes(failed_episodes));
-        row.cells.push_back(
-            Cell::Number(static_cast<double>(failed_tasks.size()), 0).Episodes(failed_episodes));
-      }
-      t.notes.push_back("A failed episode has completeness < 1; a failed task has at least one.");
-      t.notes.push_back(absl::StrCat("n (episodes, tasks × repetitions): ",
-                                     absl::StrJoin(counts, "; "),
-                                     "; each mean is over that method's failed episodes."));
-      t.notes.push_back("Interval method: none (means of failed episodes, cap " +
-                        absl::StrCat(headline_cap()) + ").");
-      tables.push_back(std::move(t));
-
-      // Failure counts per task (the paper's failure-count figure as a table).
-      Table f;
-      f.title = absl::StrCat("Failed repetitions per task — ", s);
-      f.label = absl::StrCat("failures-per-task-", Slug(s));
-      f.columns.push_back({"Task", scoring::Align::kLeft});
-      f.columns.push_back({"Complexity", scoring::Align::kLeft});
-      for (const std::string& m : methods()) f.columns.push_back({MethodLabel(m)});
-      std::vector<std::string> tasks;
-      std::map<std::string, v1::Complexity> level;
-      for (const Outcome& o : outcomes()) {
-        if (o.suite != s) continue;
-        if (std::find(tasks.begin(), tasks.end(), o.task_id) == tasks.end()) tasks.push_back(o.task_id);
-        level[o.task_id] = o.complexity;
-      }
-      for (const std::string& task : tasks) {
-        scoring::Row& row = f.AddRow({Cell::Text(task), Cell::Text(ComplexityLabel(level[task]))});
-        for (const std::string& m : methods()) {
-          int failures = 0;
-          for (const Outcome* o : Headline(m, s)) failures += (o->task_id == task && !o->success);
-          row.cells.push_back(Cell::Number(failures, 0).Episodes(EpisodesOf(m, s, "", -1, task)));
-        }
-      }
-      f.notes.push_back(absl::StrCat("n per cell: the repetitions of that task by that method (",
-                                     absl::StrJoin(counts, "; "), "), cap ", headline_cap(), "."));
-      f.notes.push_back("Interval method: none (counts of repetitions with completeness < 1).");
-      tables.push_back(std::move(f));
-    }
-    return tables;
-  }
 
   // Figures, from the same cells and bootstrap seeds as the tables so the two always agree.
   absl::StatusOr<std::vector<Figure>> Figures() const {
@@ -694,7 +611,7 @@ absl::StatusOr<Report> BuildReport(const v1::SweepSpec& spec, const std::string&
     std::vector<std::future<absl::StatusOr<std::vector<Table>>>> parts;
     using Part = std::function<absl::StatusOr<std::vector<Table>>()>;
     for (const Part& part : std::vector<Part>{
-             [&b] { return TaskSpreadTables(b); }, [&b] { return b.FailedByComplexity(); },
+             [&b] { return TaskSpreadTables(b); }, [&b] { return FailureTables(b); },
              [&b] { return ConfigurationTables(b); }, [&b] { return CapTables(b); },
              [&b] { return PairedTables(b); }, [&b] { return ScoringVariantTables(b); }}) {
       parts.push_back(std::async(std::launch::async, part));

@@ -20,6 +20,10 @@ inline constexpr char kModelledLatencyNote[] =
     "LLM time is modelled: the synthetic provider's latency model (docs/synthetic-llm.md), not "
     "a measurement.";
 
+// The complexity levels in the order the tables and figures show them.
+inline constexpr v1::Complexity kComplexityLevels[] = {
+    v1::COMPLEXITY_LOW, v1::COMPLEXITY_MEDIUM, v1::COMPLEXITY_HIGH, v1::COMPLEXITY_VERY_HIGH};
+
 // "Low", "Medium", "High", "Very High"; "" for an unlabelled task.
 const char* ComplexityLabel(v1::Complexity c);
 
