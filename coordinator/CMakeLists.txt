@@ -15,6 +15,7 @@ add_library(uavfarm_coordinator
   report_caps.cc
   report_cells.cc
   report_failures.cc
+  report_figures.cc
   report_labels.cc
   report_methods.cc
   report_page.cc
