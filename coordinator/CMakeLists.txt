@@ -14,6 +14,7 @@ add_library(uavfarm_coordinator
   report.cc
   report_caps.cc
   report_cells.cc
+  report_eval_accuracy.cc
   report_failures.cc
   report_figures.cc
   report_labels.cc
