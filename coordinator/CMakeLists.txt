@@ -22,6 +22,7 @@ add_library(uavfarm_coordinator
   report_page.cc
   report_paired.cc
   report_prompts.cc
+  report_replies.cc
   run_dir.cc
   server.cc
   service.cc

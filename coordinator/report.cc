@@ -25,6 +25,7 @@
 #include "coordinator/report_caps.h"
 #include "coordinator/report_methods.h"
 #include "coordinator/report_paired.h"
+#include "coordinator/report_replies.h"
 #include "coordinator/report_prompts.h"
 #include "nlohmann/json.hpp"
 #include "scoring/metrics.h"
@@ -58,80 +59,10 @@ using report_internal::Scores;
 using report_internal::ScoringVariantTables;
 using report_internal::Slug;
 using report_internal::TaskSpreadTables;
+using report_internal::TruncationCounter;
 
 
 }  // namespace
-
-// Whether the iteration asked the evaluator: a reasoning model that spent its budget thinking
-// answers with no text, but with a finish reason.
-bool Evaluated(const v1::IterationRecord& it) {
-  return !it.evaluator_reply().empty() || !it.evaluator_finish_reason().empty();
-}
-
-// Replies cut off at the token limit in one cell (suite, method, evaluator configuration),
-// over every iteration of every episode.
-struct TruncationCount {
-  std::string suite, method, config;
-  int64_t generator = 0, generator_truncated = 0;
-  int64_t evaluator = 0, evaluator_truncated = 0;
-  int episodes = 0, episodes_truncated = 0;
-};
-
-// The truncated-replies table, one row per cell in plan order; nullopt when no reply was cut
-// off, so a sweep without truncation (every synthetic sweep without max_tokens) is unchanged.
-std::optional<Table> TruncationTable(const std::vector<TruncationCount>& cells) {
-  int64_t generator = 0, evaluator = 0, truncated = 0;
-  int episodes = 0, affected = 0;
-  for (const TruncationCount& c : cells) {
-    generator += c.generator;
-    evaluator += c.evaluator;
-    truncated += c.generator_truncated + c.evaluator_truncated;
-    episodes += c.episodes;
-    affected += c.episodes_truncated;
-  }
-  if (truncated == 0) return std::nullopt;
-  Table t;
-  t.title = "Replies cut off at the token limit (finish reason \"length\")";
-  t.label = "truncated-replies";
-  t.groups = {{"", 3}, {"Generator", 2}, {"Evaluator", 2}, {"", 2}};
-  for (const char* h : {"Suite", "Method", "Configuration"}) {
-    t.columns.push_back({h, scoring::Align::kLeft});
-  }
-  for (const char* h : {"Replies", "Truncated", "Replies", "Truncated", "Episodes",
-                        "Episodes with a truncated reply"}) {
-    t.columns.push_back({h});
-  }
-  for (const TruncationCount& c : cells) {
-    if (c.episodes == 0) continue;
-    t.AddRow({Cell::Text(c.suite), Cell::Text(c.method), Cell::Text(c.config),
-              Cell::Number(static_cast<double>(c.generator), 0),
-              Cell::Number(static_cast<double>(c.generator_truncated), 0),
-              Cell::Number(static_cast<double>(c.evaluator), 0),
-              Cell::Number(static_cast<double>(c.evaluator_truncated), 0),
-              Cell::Number(c.episodes, 0), Cell::Number(c.episodes_truncated, 0)});
-  }
-  t.notes.push_back(
-      "A reply is truncated when the provider's finish reason is \"length\": it stopped at "
-      "max_tokens, or a reasoning model spent the budget thinking. It is scored like any other "
-      "reply (the code or the verdict is read from what arrived); the iteration records mark it "
-      "(generator_truncated, evaluator_truncated). Self-evaluating methods count their "
-      "self-evaluations as evaluator replies.");
-  t.notes.push_back(absl::StrCat(
-      "n = ", generator + evaluator, " replies (", generator, " generator, ", evaluator,
-      " evaluator) in ", episodes, " episodes, every iteration of every episode including failed "
-      "ones; ", truncated, " truncated, in ", affected, " episodes."));
-  t.notes.push_back("Interval method: none (counts).");
-  return t;
-}
-
-void LlmUsage::Add(const v1::EpisodeResult& result) {
-  for (const v1::IterationRecord& it : result.iterations()) {
-    calls += 1 + (Evaluated(it) ? 1 : 0);
-    tokens += it.generator_usage().prompt_tokens() + it.generator_usage().completion_tokens() +
-              it.evaluator_usage().prompt_tokens() + it.evaluator_usage().completion_tokens();
-    cost_usd += it.cost_usd();
-  }
-}
 
 absl::StatusOr<Report> BuildReport(const v1::SweepSpec& spec, const std::string& sweep_id,
                                    const std::vector<v1::EpisodeSpec>& episodes,
@@ -139,15 +70,7 @@ absl::StatusOr<Report> BuildReport(const v1::SweepSpec& spec, const std::string&
                                    const ReportExtras& extras) {
   std::map<std::string, const v1::EpisodeSpec*> by_id;
   for (const v1::EpisodeSpec& e : episodes) by_id[e.episode_id()] = &e;
-  // Truncation cells in plan order, so the table does not depend on the order results landed.
-  std::vector<TruncationCount> truncation;
-  std::map<std::tuple<std::string, std::string, std::string>, size_t> truncation_cell;
-  for (const v1::EpisodeSpec& e : episodes) {
-    auto key = std::make_tuple(e.suite(), e.method().name(), e.evaluator_config().name());
-    if (truncation_cell.emplace(key, truncation.size()).second) {
-      truncation.push_back({e.suite(), e.method().name(), e.evaluator_config().name()});
-    }
-  }
+  TruncationCounter truncation(episodes);
 
   Report report;
   std::vector<Outcome> outcomes;
@@ -171,19 +94,7 @@ absl::StatusOr<Report> BuildReport(const v1::SweepSpec& spec, const std::string&
       }
     }
     usage.Add(r);
-    TruncationCount& cut = truncation[truncation_cell.at(
-        std::make_tuple(e.suite(), e.method().name(), e.evaluator_config().name()))];
-    ++cut.episodes;
-    int64_t episode_cut = 0;
-    for (const v1::IterationRecord& rec : r.iterations()) {
-      ++cut.generator;
-      cut.evaluator += Evaluated(rec) ? 1 : 0;
-      cut.generator_truncated += rec.generator_truncated() ? 1 : 0;
-      cut.evaluator_truncated += rec.evaluator_truncated() ? 1 : 0;
-      episode_cut += (rec.generator_truncated() ? 1 : 0) + (rec.evaluator_truncated() ? 1 : 0);
-    }
-    cut.episodes_truncated += episode_cut > 0 ? 1 : 0;
-    report.truncated_replies += episode_cut;
+    report.truncated_replies += truncation.Add(e, r);
     if (r.status() != v1::EPISODE_DONE) {
       failed.AddRow({Cell::Text(r.episode_id()), Cell::Text(e.suite()), Cell::Text(e.task().id()),
                      Cell::Text(e.method().name()), Cell::Number(e.repetition(), 0),
@@ -276,7 +187,7 @@ absl::StatusOr<Report> BuildReport(const v1::SweepSpec& spec, const std::string&
     report.figures.push_back(*std::move(f));
   }
   if (prompts.table) report.tables.push_back(*std::move(prompts.table));
-  if (std::optional<Table> t = TruncationTable(truncation)) report.tables.push_back(*std::move(t));
+  if (std::optional<Table> t = truncation.Table()) report.tables.push_back(*std::move(t));
   if (!failed.rows.empty()) report.tables.push_back(std::move(failed));
   if (report.synthetic) {
     for (Table& t : report.tables) t.provenance = kSyntheticTableProvenance;
