@@ -17,6 +17,7 @@ add_library(uavfarm_coordinator
   report_eval_accuracy.cc
   report_failures.cc
   report_figures.cc
+  report_files.cc
   report_labels.cc
   report_methods.cc
   report_page.cc
