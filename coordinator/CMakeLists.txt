@@ -30,6 +30,13 @@ add_library(uavfarm_coordinator
   spec.cc
   svg_png.cc)
 uavfarm_target(uavfarm_coordinator)
+target_sources(uavfarm_coordinator
+  PUBLIC FILE_SET HEADERS BASE_DIRS ${PROJECT_SOURCE_DIR} FILES
+    episode_actions.h episode_key.h episode_list.h episode_plot.h export.h finisher.h journal.h
+    planner.h preflight.h report.h report_page.h run_dir.h server.h service.h spec.h svg_png.h
+  PRIVATE FILE_SET internal_headers TYPE HEADERS BASE_DIRS ${PROJECT_SOURCE_DIR} FILES
+    ids.h report_caps.h report_cells.h report_failures.h report_figures.h report_labels.h
+    report_methods.h report_paired.h report_prompts.h)
 target_link_libraries(uavfarm_coordinator PUBLIC
   uavfarm_protos uavfarm_base_proto uavfarm_datasets uavfarm_scoring uavfarm_episode uavfarm_base_rpc
   gRPC::grpc++ SQLite::SQLite3 OpenSSL::Crypto nlohmann_json::nlohmann_json absl::flat_hash_set absl::status absl::statusor absl::strings absl::synchronization absl::time)
@@ -43,6 +50,11 @@ uavfarm_embed_files(OUT ${UAVFARM_VIEWER_ASSETS} DIR ${CMAKE_CURRENT_SOURCE_DIR}
   COMMENT "Embedding the episode viewer's web files")
 add_library(uavfarm_viewer viewer/viewer.cc viewer/viewer_data.cc ${UAVFARM_VIEWER_ASSETS})
 uavfarm_target(uavfarm_viewer)
+target_sources(uavfarm_viewer
+  PUBLIC FILE_SET HEADERS BASE_DIRS ${PROJECT_SOURCE_DIR} FILES
+    viewer/viewer.h
+  PRIVATE FILE_SET internal_headers TYPE HEADERS BASE_DIRS ${PROJECT_SOURCE_DIR} FILES
+    viewer/viewer_assets.h viewer/viewer_data.h)
 target_link_libraries(uavfarm_viewer PUBLIC uavfarm_coordinator
   PRIVATE PkgConfig::HTTPLIB nlohmann_json::nlohmann_json)
 
@@ -67,6 +79,9 @@ add_executable(uavfarm
   cli/view_command.cc
   cli/validate_suite_command.cc)
 uavfarm_target(uavfarm)
+target_sources(uavfarm
+  PRIVATE FILE_SET internal_headers TYPE HEADERS BASE_DIRS ${PROJECT_SOURCE_DIR} FILES
+    cli/commands.h cli/run_lookup.h)
 target_link_libraries(uavfarm PRIVATE
   uavfarm_coordinator uavfarm_embedded uavfarm_viewer uavfarm_datasets uavfarm_generator uavfarm_oracle
   absl::flags absl::flags_parse absl::flags_usage absl::strings absl::str_format)
@@ -76,6 +91,9 @@ target_link_libraries(uavfarm PRIVATE uavfarm_episode_loop uavfarm_gateway uavfa
 # Prometheus metrics of the coordinator (GET /metrics on --metrics_listen).
 add_library(uavfarm_coordinator_metrics metrics.cc)
 uavfarm_target(uavfarm_coordinator_metrics)
+target_sources(uavfarm_coordinator_metrics
+  PUBLIC FILE_SET HEADERS BASE_DIRS ${PROJECT_SOURCE_DIR} FILES
+    metrics.h)
 target_link_libraries(uavfarm_coordinator_metrics PUBLIC uavfarm_coordinator
   PRIVATE PkgConfig::HTTPLIB)
 

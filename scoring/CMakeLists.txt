@@ -10,6 +10,9 @@ add_library(uavfarm_scoring
   svg.cc
   table.cc)
 uavfarm_target(uavfarm_scoring)
+target_sources(uavfarm_scoring
+  PUBLIC FILE_SET HEADERS BASE_DIRS ${PROJECT_SOURCE_DIR} FILES
+    match.h metrics.h power.h render.h report_tables.h stats.h svg.h table.h)
 target_link_libraries(uavfarm_scoring
   PUBLIC uavfarm_protos absl::status absl::statusor absl::strings absl::str_format absl::span
   PRIVATE nlohmann_json::nlohmann_json)

@@ -92,7 +92,7 @@ endfunction()
 function(uavfarm_json_list out)
   set(items "")
   foreach(item ${ARGN})
-    string(REGEX REPLACE "^\\$<LINK_ONLY:(.*)>$" "\\1" item "${item}")
+    # $<LINK_ONLY:x> marks a private link of a static library: not part of its interface.
     if(NOT item MATCHES "[$<>\"]")
       list(APPEND items "\"${item}\"")
     endif()
@@ -151,12 +151,14 @@ foreach(t ${UAVFARM_ALL_TARGETS})
     " \"interface_links\": ${interface_links_json}},\n")
 endforeach()
 string(REGEX REPLACE ",\n$" "\n" UAVFARM_TARGETS_JSON "${UAVFARM_TARGETS_JSON}")
-file(WRITE ${CMAKE_BINARY_DIR}/uavfarm_targets.json.tmp "{\"targets\": [\n${UAVFARM_TARGETS_JSON}]}\n")
+file(WRITE ${CMAKE_BINARY_DIR}/uavfarm_targets.json.tmp
+     "{\"binary_dir\": \"${CMAKE_BINARY_DIR}\", \"targets\": [\n${UAVFARM_TARGETS_JSON}]}\n")
 configure_file(${CMAKE_BINARY_DIR}/uavfarm_targets.json.tmp ${CMAKE_BINARY_DIR}/uavfarm_targets.json
                COPYONLY)
 set(UAVFARM_CHECK_LAYERS ${PROJECT_SOURCE_DIR}/scripts/check-layers)
 add_test(NAME layering COMMAND ${UAVFARM_CHECK_LAYERS} --root ${PROJECT_SOURCE_DIR}
-         --manifest ${CMAKE_BINARY_DIR}/uavfarm_targets.json)
+         --manifest ${CMAKE_BINARY_DIR}/uavfarm_targets.json
+         --doc ${PROJECT_SOURCE_DIR}/docs/architecture.md)
 # The check itself: a fixture tree with upward includes fails, naming each one; a clean one passes.
 set(UAVFARM_LAYERING_FIXTURES ${CMAKE_CURRENT_SOURCE_DIR}/layering)
 add_test(NAME layering_fixture_upward_fails
@@ -168,3 +170,10 @@ set_tests_properties(layering_fixture_upward_names_violations PROPERTIES PASS_RE
   "scoring/table.h:3: includes sim_worker/episode/closed_loop.h \\(layer sim_worker/episode above layer scoring\\)\nsim_worker/observe/render.cc:3: includes sim_worker/script/value.h \\(layer sim_worker/script above layer sim_worker/observe\\)\nsim_worker/radar/radar.cc: folder sim_worker/radar has no layer")
 add_test(NAME layering_fixture_clean_passes
          COMMAND ${UAVFARM_CHECK_LAYERS} --root ${UAVFARM_LAYERING_FIXTURES}/clean)
+# The clean tree again, with targets where the episode loop does not link base, whose header it
+# includes.
+add_test(NAME layering_fixture_unlinked_header_fails
+         COMMAND ${UAVFARM_CHECK_LAYERS} --root ${UAVFARM_LAYERING_FIXTURES}/clean
+                 --manifest ${UAVFARM_LAYERING_FIXTURES}/clean_unlinked_targets.json)
+set_tests_properties(layering_fixture_unlinked_header_fails PROPERTIES PASS_REGULAR_EXPRESSION
+  "sim_worker/episode/loop.cc:2: includes base/utf8.h \\(target fixture_episode does not link fixture_base\\)")

@@ -12,6 +12,9 @@ add_library(uavfarm_episode
   methods.cc
   published_behaviour.cc)
 uavfarm_target(uavfarm_episode)
+target_sources(uavfarm_episode
+  PUBLIC FILE_SET HEADERS BASE_DIRS ${PROJECT_SOURCE_DIR} FILES
+    cpu_slots.h methods.h published_behaviour.h runner.h)
 target_link_libraries(uavfarm_episode PUBLIC uavfarm_protos absl::status absl::statusor
   absl::strings absl::synchronization absl::time)
 
@@ -31,6 +34,11 @@ if(TARGET uavfarm_script_aw)
     verdict.cc
     ${UAVFARM_EMBEDDED_PROMPTS})
   uavfarm_target(uavfarm_episode_loop)
+  target_sources(uavfarm_episode_loop
+    PUBLIC FILE_SET HEADERS BASE_DIRS ${PROJECT_SOURCE_DIR} FILES
+      closed_loop.h eval_accuracy.h flight.h llm_client.h loop_policy.h prompt_pack.h verdict.h
+    PRIVATE FILE_SET internal_headers TYPE HEADERS BASE_DIRS ${PROJECT_SOURCE_DIR} FILES
+      embedded_prompts.h published_run.h)
   target_link_libraries(uavfarm_episode_loop PUBLIC
     uavfarm_episode uavfarm_observe uavfarm_scoring uavfarm_script_aw uavfarm_script_proto
     uavfarm_skills uavfarm_oracle uavfarm_datasets uavfarm_protos gRPC::grpc++ absl::status

@@ -13,6 +13,11 @@ add_library(uavfarm_script
   extract.cc
   session.cc)
 uavfarm_target(uavfarm_script)
+target_sources(uavfarm_script
+  PUBLIC FILE_SET HEADERS BASE_DIRS ${PROJECT_SOURCE_DIR} FILES
+    ast.h errors.h extract.h interpreter.h limits.h parser.h session.h skill_host.h value.h
+  PRIVATE FILE_SET internal_headers TYPE HEADERS BASE_DIRS ${PROJECT_SOURCE_DIR} FILES
+    format.h lexer.h runtime.h)
 target_link_libraries(uavfarm_script PUBLIC uavfarm_base
   absl::status absl::statusor absl::strings absl::str_format absl::flat_hash_map
   absl::flat_hash_set absl::hash)
@@ -20,6 +25,9 @@ target_link_libraries(uavfarm_script PUBLIC uavfarm_base
 # ScriptLimits (wire API) → Limits; separate so the core builds without the protobuf code.
 add_library(uavfarm_script_proto limits_proto.cc)
 uavfarm_target(uavfarm_script_proto)
+target_sources(uavfarm_script_proto
+  PUBLIC FILE_SET HEADERS BASE_DIRS ${PROJECT_SOURCE_DIR} FILES
+    limits_proto.h)
 target_link_libraries(uavfarm_script_proto PUBLIC uavfarm_script uavfarm_protos)
 
 # Adapter from the simulator's skill API to the interpreter's SkillHost, built once the skills
@@ -27,5 +35,8 @@ target_link_libraries(uavfarm_script_proto PUBLIC uavfarm_script uavfarm_protos)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/aw_binding.cc AND TARGET uavfarm_skills)
   add_library(uavfarm_script_aw aw_binding.cc)
   uavfarm_target(uavfarm_script_aw)
+  target_sources(uavfarm_script_aw
+    PUBLIC FILE_SET HEADERS BASE_DIRS ${PROJECT_SOURCE_DIR} FILES
+      aw_binding.h)
   target_link_libraries(uavfarm_script_aw PUBLIC uavfarm_script uavfarm_skills)
 endif()
