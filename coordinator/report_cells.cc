@@ -1,6 +1,7 @@
 #include "coordinator/report_cells.h"
 
 #include <algorithm>
+#include <cmath>
 #include <utility>
 
 #include "absl/strings/ascii.h"
@@ -39,6 +40,27 @@ std::vector<std::string> Distinct(const std::vector<Outcome>& all, F key) {
 }
 
 }  // namespace
+
+Outcome OutcomeOf(const v1::EpisodeSpec& e, const v1::CapResult& c) {
+  Outcome o;
+  o.suite = e.suite();
+  o.task_id = e.task().id();
+  o.method = e.method().name();
+  o.config = e.evaluator_config().name();
+  o.complexity = e.task().complexity();
+  o.repetition = e.repetition();
+  o.cap = c.cap();
+  o.expected = c.expected() > 0 ? c.expected() : e.task().ground_truth_size();
+  // Older records carry only the fraction; recover the count it came from.
+  o.correct = c.expected() > 0 ? c.correct()
+                               : static_cast<int>(std::lround(c.completeness() * o.expected));
+  o.completeness = c.completeness();
+  o.success = c.success();
+  o.latency_s = c.latency_s();
+  o.cost_usd = c.cost_usd();
+  o.tokens = c.tokens();
+  return o;
+}
 
 std::vector<scoring::EpisodeScore> Scores(const std::vector<const Outcome*>& outcomes) {
   std::vector<scoring::EpisodeScore> s;

@@ -36,6 +36,9 @@ struct Outcome {
   int64_t tokens = 0;
 };
 
+// The outcome of episode `e` at the cap of `c`, one of its cap results.
+Outcome OutcomeOf(const v1::EpisodeSpec& e, const v1::CapResult& c);
+
 std::vector<scoring::EpisodeScore> Scores(const std::vector<const Outcome*>& outcomes);
 
 // "60 (20 × 3)" or, when some repetitions are missing, "59 over 20 tasks".
