@@ -6,6 +6,14 @@ add_library(uavfarm_script
   value.cc
   format.cc
   interpreter.cc
+  statements.cc
+  expressions.cc
+  comprehensions.cc
+  calls.cc
+  access.cc
+  operators.cc
+  comparisons.cc
+  formatting.cc
   objects.cc
   builtins.cc
   methods.cc
