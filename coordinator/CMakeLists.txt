@@ -35,8 +35,8 @@ target_sources(uavfarm_coordinator
     episode_actions.h episode_key.h episode_list.h episode_plot.h export.h finisher.h journal.h
     planner.h preflight.h report.h report_page.h run_dir.h server.h service.h spec.h svg_png.h
   PRIVATE FILE_SET internal_headers TYPE HEADERS BASE_DIRS ${PROJECT_SOURCE_DIR} FILES
-    ids.h report_caps.h report_cells.h report_failures.h report_figures.h report_labels.h
-    report_methods.h report_paired.h report_prompts.h)
+    ids.h report_caps.h report_cells.h report_eval_accuracy.h report_failures.h report_figures.h
+    report_labels.h report_methods.h report_paired.h report_prompts.h report_replies.h)
 target_link_libraries(uavfarm_coordinator PUBLIC
   uavfarm_protos uavfarm_base_proto uavfarm_datasets uavfarm_scoring uavfarm_episode uavfarm_base_rpc
   gRPC::grpc++ SQLite::SQLite3 OpenSSL::Crypto nlohmann_json::nlohmann_json absl::flat_hash_set absl::status absl::statusor absl::strings absl::synchronization absl::time)
