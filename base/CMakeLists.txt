@@ -1,17 +1,26 @@
 # base: what every component shares, depending on nothing of ours.
 add_library(uavfarm_base utf8.cc file.cc)
 uavfarm_target(uavfarm_base)
+target_sources(uavfarm_base
+  PUBLIC FILE_SET HEADERS BASE_DIRS ${PROJECT_SOURCE_DIR} FILES
+    file.h utf8.h)
 target_link_libraries(uavfarm_base PUBLIC absl::strings)
 
 # The log every binary writes through (log.h), with its --log_format and --log_level flags.
 add_library(uavfarm_base_log log.cc)
 uavfarm_target(uavfarm_base_log)
+target_sources(uavfarm_base_log
+  PUBLIC FILE_SET HEADERS BASE_DIRS ${PROJECT_SOURCE_DIR} FILES
+    log.h)
 target_link_libraries(uavfarm_base_log PUBLIC absl::flags absl::strings absl::synchronization
   absl::time PRIVATE nlohmann_json::nlohmann_json)
 
 # The UTF-8 rules applied to every string field of a protobuf message.
 add_library(uavfarm_base_proto proto_utf8.cc)
 uavfarm_target(uavfarm_base_proto)
+target_sources(uavfarm_base_proto
+  PUBLIC FILE_SET HEADERS BASE_DIRS ${PROJECT_SOURCE_DIR} FILES
+    proto_utf8.h)
 target_link_libraries(uavfarm_base_proto PUBLIC uavfarm_base protobuf::libprotobuf absl::strings)
 
 # --version of every binary: the project version, `git describe` at configure time, build type.
@@ -32,6 +41,9 @@ endif()
 configure_file(version.cc.in ${CMAKE_CURRENT_BINARY_DIR}/version.cc @ONLY)
 add_library(uavfarm_version ${CMAKE_CURRENT_BINARY_DIR}/version.cc)
 uavfarm_target(uavfarm_version)
+target_sources(uavfarm_version
+  PUBLIC FILE_SET HEADERS BASE_DIRS ${PROJECT_SOURCE_DIR} FILES
+    version.h)
 target_link_libraries(uavfarm_version PUBLIC absl::flags_config)
 
 # uavfarm_embed_files(OUT <file.cc> DIR <dir> PATTERNS <glob>... HEADER <include> NAMESPACE <ns>

@@ -3,6 +3,9 @@
 # of base that links gRPC, so the pure base targets stay light.
 add_library(uavfarm_base_rpc env_flags.cc rpc_security.cc rpc_server.cc status.cc)
 uavfarm_target(uavfarm_base_rpc)
+target_sources(uavfarm_base_rpc
+  PUBLIC FILE_SET HEADERS BASE_DIRS ${PROJECT_SOURCE_DIR} FILES
+    env_flags.h rpc_security.h rpc_server.h status.h)
 target_link_libraries(uavfarm_base_rpc PUBLIC gRPC::grpc++ gRPC::grpc++_reflection absl::status
   absl::statusor absl::strings absl::time absl::flags absl::flags_reflection)
 
