@@ -1,10 +1,10 @@
 # base: what every component shares, depending on nothing of ours.
-add_library(uavfarm_base utf8.cc file.cc)
+add_library(uavfarm_base utf8.cc file.cc csv.cc secret.cc)
 uavfarm_target(uavfarm_base)
 target_sources(uavfarm_base
   PUBLIC FILE_SET HEADERS BASE_DIRS ${PROJECT_SOURCE_DIR} FILES
     file.h utf8.h)
-target_link_libraries(uavfarm_base PUBLIC absl::strings)
+target_link_libraries(uavfarm_base PUBLIC absl::status absl::statusor absl::strings)
 
 # The log every binary writes through (log.h), with its --log_format and --log_level flags.
 add_library(uavfarm_base_log log.cc)
@@ -16,7 +16,7 @@ target_link_libraries(uavfarm_base_log PUBLIC absl::flags absl::strings absl::sy
   absl::time PRIVATE nlohmann_json::nlohmann_json)
 
 # The UTF-8 rules applied to every string field of a protobuf message.
-add_library(uavfarm_base_proto proto_utf8.cc)
+add_library(uavfarm_base_proto proto_utf8.cc textproto.cc)
 uavfarm_target(uavfarm_base_proto)
 target_sources(uavfarm_base_proto
   PUBLIC FILE_SET HEADERS BASE_DIRS ${PROJECT_SOURCE_DIR} FILES

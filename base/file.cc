@@ -59,7 +59,7 @@ absl::StatusOr<std::string> ReadFile(const std::string& path) {
   if (fd < 0) {
     const int err = errno;
     if (err == ENOENT) return absl::NotFoundError(absl::StrCat(path, ": no such file"));
-    return ErrnoError(err, path, "cannot read");
+    return ErrnoError(err, path, "cannot open");
   }
   FdCloser closer(fd);
   std::string contents;

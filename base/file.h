@@ -17,8 +17,8 @@
 namespace uavfarm::base {
 
 // The bytes of the file at `path`, unchanged (no newline translation). A missing file is
-// NotFound "PATH: no such file"; any other failure (permission, a directory, an I/O error)
-// is "PATH: cannot read: REASON".
+// NotFound "PATH: no such file"; a file that may not be opened is "PATH: cannot open: REASON",
+// and one that cannot be read (a directory, an I/O error) "PATH: cannot read: REASON".
 absl::StatusOr<std::string> ReadFile(const std::string& path);
 
 // Replaces the file at `path` with `contents`, all or nothing. The bytes go to a temporary file
