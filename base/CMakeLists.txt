@@ -3,7 +3,7 @@ add_library(uavfarm_base utf8.cc file.cc csv.cc secret.cc)
 uavfarm_target(uavfarm_base)
 target_sources(uavfarm_base
   PUBLIC FILE_SET HEADERS BASE_DIRS ${PROJECT_SOURCE_DIR} FILES
-    file.h utf8.h)
+    csv.h file.h secret.h utf8.h)
 target_link_libraries(uavfarm_base PUBLIC absl::status absl::statusor absl::strings)
 
 # The log every binary writes through (log.h), with its --log_format and --log_level flags.
@@ -20,7 +20,7 @@ add_library(uavfarm_base_proto proto_utf8.cc textproto.cc)
 uavfarm_target(uavfarm_base_proto)
 target_sources(uavfarm_base_proto
   PUBLIC FILE_SET HEADERS BASE_DIRS ${PROJECT_SOURCE_DIR} FILES
-    proto_utf8.h)
+    proto_utf8.h textproto.h)
 target_link_libraries(uavfarm_base_proto PUBLIC uavfarm_base protobuf::libprotobuf absl::strings)
 
 # --version of every binary: the project version, `git describe` at configure time, build type.

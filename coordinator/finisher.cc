@@ -1,10 +1,9 @@
 #include "coordinator/finisher.h"
 
 #include <filesystem>
-#include <fstream>
-#include <sstream>
 
 #include "absl/strings/str_cat.h"
+#include "base/file.h"
 #include "coordinator/report.h"
 
 namespace uavfarm::coordinator {
@@ -28,10 +27,10 @@ absl::StatusOr<Report> WriteSweepReport(Journal* journal, const SweepRow& row,
   const std::string eval_path = run_dir.empty() ? "" : run_dir + "/eval-accuracy.json";
   std::error_code ec;
   if (!eval_path.empty() && std::filesystem::is_regular_file(eval_path, ec)) {
-    std::ifstream in(eval_path, std::ios::binary);
-    std::stringstream text;
-    text << in.rdbuf();
-    absl::StatusOr<EvalAccuracyData> parsed = ParseEvalAccuracyJson(text.str(), "eval-accuracy.json");
+    absl::StatusOr<std::string> text = base::ReadFile(eval_path);
+    absl::StatusOr<EvalAccuracyData> parsed =
+        text.ok() ? ParseEvalAccuracyJson(*text, "eval-accuracy.json")
+                  : absl::StatusOr<EvalAccuracyData>(text.status());
     if (parsed.ok()) {
       eval = *std::move(parsed);
       extras.eval_accuracy = &eval;

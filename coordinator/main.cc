@@ -15,6 +15,7 @@
 #include "absl/flags/parse.h"
 #include "absl/flags/usage.h"
 #include "absl/strings/str_join.h"
+#include "base/file.h"
 #include "base/rpc/env_flags.h"
 #include "base/rpc/rpc_security.h"
 #include "base/version.h"
@@ -53,13 +54,10 @@ int Fail(const absl::Status& status) {
   return 1;
 }
 
+// Best effort, as scripts poll for the file: a port file that cannot be written does not stop
+// a serving coordinator.
 void WritePortFile(const std::string& path, const std::string& address) {
-  const std::string tmp = path + ".tmp";
-  if (FILE* f = std::fopen(tmp.c_str(), "w")) {
-    std::fprintf(f, "%s\n", address.c_str());
-    std::fclose(f);
-    std::rename(tmp.c_str(), path.c_str());
-  }
+  uavfarm::base::WriteFileAtomically(path, address + "\n").IgnoreError();
 }
 
 }  // namespace

@@ -7,30 +7,16 @@
 #include "absl/status/status.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
+#include "base/file.h"
+#include "base/textproto.h"
 #include "coordinator/planner.h"
 #include "datasets/suite_io.h"
-#include "google/protobuf/io/tokenizer.h"
-#include "google/protobuf/text_format.h"
 #include "scoring/match.h"
 #include "sim_worker/episode/methods.h"
 #include "sim_worker/episode/published_behaviour.h"
 
 namespace uavfarm::coordinator {
 namespace {
-
-class FirstError : public google::protobuf::io::ErrorCollector {
- public:
-  explicit FirstError(const std::string& file) : file_(file) {}
-  void AddError(int line, google::protobuf::io::ColumnNumber column,
-                const std::string& message) override {
-    if (first_.empty()) first_ = absl::StrCat(file_, ":", line + 1, ":", column + 1, ": ", message);
-  }
-  const std::string& first() const { return first_; }
-
- private:
-  std::string file_;
-  std::string first_;
-};
 
 bool Contains(const std::vector<std::string>& names, const std::string& name) {
   return std::find(names.begin(), names.end(), name) != names.end();
@@ -67,14 +53,8 @@ void CheckNames(const std::string& path, const google::protobuf::RepeatedPtrFiel
 }  // namespace
 
 absl::StatusOr<v1::SweepSpec> ParseSweepSpec(const std::string& text, const std::string& file) {
-  google::protobuf::TextFormat::Parser parser;
-  FirstError errors(file);
-  parser.RecordErrorsTo(&errors);
   v1::SweepSpec spec;
-  if (!parser.ParseFromString(text, &spec)) {
-    return absl::InvalidArgumentError(
-        errors.first().empty() ? absl::StrCat(file, ": not a uavfarm.v1.SweepSpec") : errors.first());
-  }
+  if (absl::Status s = base::ParseTextProto(text, file, &spec); !s.ok()) return s;
   return spec;
 }
 
@@ -85,7 +65,7 @@ absl::StatusOr<v1::SweepSpec> ReadSweepSpec(const std::string& path) {
     return absl::InvalidArgumentError(
         absl::StrCat(path, " is a directory; SPEC is a SweepSpec textproto file"));
   }
-  absl::StatusOr<std::string> text = datasets::ReadFile(path);
+  absl::StatusOr<std::string> text = base::ReadFile(path);
   if (!text.ok()) return text.status();
   return ParseSweepSpec(*text, path);
 }

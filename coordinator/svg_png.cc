@@ -6,12 +6,13 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
-#include <filesystem>
 #include <memory>
+#include <string>
 #include <thread>
 
 #include "absl/status/statusor.h"
 #include "absl/strings/str_cat.h"
+#include "base/file.h"
 
 namespace uavfarm::coordinator {
 namespace {
@@ -73,15 +74,11 @@ absl::Status Draw(ParsedSvg& parsed, cairo_t* cr, const std::string& path) {
   return absl::OkStatus();
 }
 
-// Moves the finished `tmp` to `path`, or removes it.
-absl::Status Publish(const std::string& tmp, const std::string& path) {
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::filesystem::remove(tmp, ec);
-    return absl::DataLossError(absl::StrCat(path, ": ", ec.message()));
-  }
-  return absl::OkStatus();
+// cairo's write callback: appends to the std::string behind `closure`, so the whole figure is
+// in memory and lands in its file atomically.
+cairo_status_t AppendToString(void* closure, const unsigned char* data, unsigned int length) {
+  static_cast<std::string*>(closure)->append(reinterpret_cast<const char*>(data), length);
+  return CAIRO_STATUS_SUCCESS;
 }
 
 }  // namespace
@@ -103,13 +100,12 @@ absl::Status RenderSvgToPng(absl::string_view svg, const std::string& png_path) 
   cairo_scale(cr.get(), kPngScale, kPngScale);
   if (absl::Status s = Draw(*parsed, cr.get(), png_path); !s.ok()) return s;
   cr.reset();
-  const std::string tmp = png_path + ".tmp";
-  std::error_code ec;
-  if (cairo_surface_write_to_png(surface.get(), tmp.c_str()) != CAIRO_STATUS_SUCCESS) {
-    std::filesystem::remove(tmp, ec);
+  std::string png;
+  if (cairo_surface_write_to_png_stream(surface.get(), &AppendToString, &png) !=
+      CAIRO_STATUS_SUCCESS) {
     return absl::DataLossError(absl::StrCat(png_path, ": cannot write the PNG"));
   }
-  return Publish(tmp, png_path);
+  return base::WriteFileAtomically(png_path, png);
 }
 
 absl::Status RenderSvgToPdf(absl::string_view svg, const std::string& pdf_path) {
@@ -117,12 +113,11 @@ absl::Status RenderSvgToPdf(absl::string_view svg, const std::string& pdf_path) 
   if (!parsed.ok()) return parsed.status();
   // A CSS pixel is 1/96 in, a PDF point 1/72 in: the page is the figure's printed size.
   constexpr double kPointsPerPixel = 72.0 / 96.0;
-  const std::string tmp = pdf_path + ".tmp";
-  std::unique_ptr<cairo_surface_t, SurfaceDestroy> surface(cairo_pdf_surface_create(
-      tmp.c_str(), parsed->width * kPointsPerPixel, parsed->height * kPointsPerPixel));
-  std::error_code ec;
+  std::string pdf;
+  std::unique_ptr<cairo_surface_t, SurfaceDestroy> surface(
+      cairo_pdf_surface_create_for_stream(&AppendToString, &pdf, parsed->width * kPointsPerPixel,
+                                          parsed->height * kPointsPerPixel));
   if (cairo_surface_status(surface.get()) != CAIRO_STATUS_SUCCESS) {
-    std::filesystem::remove(tmp, ec);
     return absl::DataLossError(absl::StrCat(pdf_path, ": cannot write the PDF"));
   }
   // No creation date: the same SVG gives the same PDF bytes (cairo writes no other clock or id).
@@ -134,12 +129,9 @@ absl::Status RenderSvgToPdf(absl::string_view svg, const std::string& pdf_path) 
   cairo_surface_finish(surface.get());
   const bool written = cairo_surface_status(surface.get()) == CAIRO_STATUS_SUCCESS;
   surface.reset();
-  if (!drawn.ok() || !written) {
-    std::filesystem::remove(tmp, ec);
-    return drawn.ok() ? absl::DataLossError(absl::StrCat(pdf_path, ": cannot write the PDF"))
-                      : drawn;
-  }
-  return Publish(tmp, pdf_path);
+  if (!drawn.ok()) return drawn;
+  if (!written) return absl::DataLossError(absl::StrCat(pdf_path, ": cannot write the PDF"));
+  return base::WriteFileAtomically(pdf_path, pdf);
 }
 
 std::vector<absl::Status> RenderFigureCopies(

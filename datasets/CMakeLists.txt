@@ -6,7 +6,7 @@ uavfarm_target(uavfarm_datasets)
 target_sources(uavfarm_datasets
   PUBLIC FILE_SET HEADERS BASE_DIRS ${PROJECT_SOURCE_DIR} FILES
     clgsce.h suite_io.h)
-target_link_libraries(uavfarm_datasets PUBLIC uavfarm_protos uavfarm_base absl::status absl::statusor
+target_link_libraries(uavfarm_datasets PUBLIC uavfarm_protos uavfarm_base_proto uavfarm_base absl::status absl::statusor
   absl::strings absl::str_format)
 
 # The procedural task generator and the shipped-suite tool.

@@ -11,6 +11,7 @@
 #include "absl/strings/str_replace.h"
 #include "absl/strings/str_split.h"
 #include "absl/strings/strip.h"
+#include "base/file.h"
 #include "datasets/suite_io.h"
 
 namespace uavfarm::datasets {
@@ -150,9 +151,9 @@ absl::StatusOr<v1::Suite> LoadClgsceSuite(const std::string& directory, const st
   }
   const std::string task_path = absl::StrCat(directory, "/task_sets/", set, ".txt");
   const std::string gt_path = absl::StrCat(directory, "/ground_truth/", set, ".txt");
-  absl::StatusOr<std::string> task_text = ReadFile(task_path);
+  absl::StatusOr<std::string> task_text = base::ReadFile(task_path);
   if (!task_text.ok()) return task_text.status();
-  absl::StatusOr<std::string> gt_text = ReadFile(gt_path);
+  absl::StatusOr<std::string> gt_text = base::ReadFile(gt_path);
   if (!gt_text.ok()) return gt_text.status();
 
   absl::StatusOr<std::vector<std::string>> texts = ParseTaskLines(*task_text, task_path);

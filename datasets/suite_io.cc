@@ -1,40 +1,19 @@
 #include "datasets/suite_io.h"
 
 #include <algorithm>
-#include <cerrno>
 #include <cmath>
-#include <cstdio>
-#include <cstring>
-#include <fstream>
 #include <set>
-#include <sstream>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "base/file.h"
+#include "base/textproto.h"
 #include "base/utf8.h"
 #include "datasets/clgsce.h"
-#include "google/protobuf/io/tokenizer.h"
 #include "google/protobuf/text_format.h"
 
 namespace uavfarm::datasets {
 namespace {
-
-// Collects the text-format parser's first error with its position, so a bad native file is
-// reported as `file:line:column: message` rather than protobuf's log output.
-class ErrorCollector : public google::protobuf::io::ErrorCollector {
- public:
-  explicit ErrorCollector(const std::string& file) : file_(file) {}
-  void AddError(int line, google::protobuf::io::ColumnNumber column,
-                const std::string& message) override {
-    if (first_.empty()) first_ = absl::StrCat(file_, ":", line + 1, ":", column + 1, ": ", message);
-  }
-  void AddWarning(int, google::protobuf::io::ColumnNumber, const std::string&) override {}
-  const std::string& first() const { return first_; }
-
- private:
-  std::string file_;
-  std::string first_;
-};
 
 bool Finite(const v1::Action& a) {
   return std::isfinite(a.dx()) && std::isfinite(a.dy()) && std::isfinite(a.dz()) &&
@@ -42,19 +21,6 @@ bool Finite(const v1::Action& a) {
 }
 
 }  // namespace
-
-absl::StatusOr<std::string> ReadFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    const int err = errno;
-    if (err == ENOENT) return absl::NotFoundError(absl::StrCat(path, ": no such file"));
-    return absl::PermissionDeniedError(absl::StrCat(path, ": cannot open: ", std::strerror(err)));
-  }
-  std::ostringstream buf;
-  buf << in.rdbuf();
-  if (in.bad()) return absl::DataLossError(absl::StrCat(path, ": read error"));
-  return buf.str();
-}
 
 absl::Status CheckUtf8Text(absl::string_view text, absl::string_view file) {
   const size_t bad = base::FirstInvalidUtf8(text);
@@ -101,15 +67,8 @@ absl::Status ValidateSuite(const v1::Suite& suite) {
 
 absl::StatusOr<v1::Suite> ParseNativeSuite(const std::string& text, const std::string& file) {
   if (absl::Status s = CheckUtf8Text(text, file); !s.ok()) return s;
-  google::protobuf::TextFormat::Parser parser;
-  ErrorCollector errors(file);
-  parser.RecordErrorsTo(&errors);
   v1::Suite suite;
-  if (!parser.ParseFromString(text, &suite)) {
-    return absl::InvalidArgumentError(errors.first().empty()
-                                          ? absl::StrCat(file, ": not a uavfarm.v1.Suite")
-                                          : errors.first());
-  }
+  if (absl::Status s = base::ParseTextProto(text, file, &suite); !s.ok()) return s;
   if (absl::Status s = ValidateSuite(suite); !s.ok()) {
     return absl::InvalidArgumentError(absl::StrCat(file, ": ", s.message()));
   }
@@ -117,7 +76,7 @@ absl::StatusOr<v1::Suite> ParseNativeSuite(const std::string& text, const std::s
 }
 
 absl::StatusOr<v1::Suite> ReadNativeSuite(const std::string& path) {
-  absl::StatusOr<std::string> text = ReadFile(path);
+  absl::StatusOr<std::string> text = base::ReadFile(path);
   if (!text.ok()) return text.status();
   return ParseNativeSuite(*text, path);
 }
@@ -129,21 +88,10 @@ absl::Status WriteNativeSuite(const v1::Suite& suite, const std::string& path) {
   if (!printer.PrintToString(suite, &text)) {
     return absl::InternalError("cannot render suite as text format");
   }
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) return absl::PermissionDeniedError(absl::StrCat(tmp, ": cannot create"));
-    out << "# proto-file: protos/uavfarm/v1/task.proto\n# proto-message: uavfarm.v1.Suite\n"
-        << text;
-    out.close();
-    if (!out) return absl::DataLossError(absl::StrCat(tmp, ": write failed"));
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    std::remove(tmp.c_str());
-    return absl::PermissionDeniedError(
-        absl::StrCat(path, ": cannot replace: ", std::strerror(errno)));
-  }
-  return absl::OkStatus();
+  return base::WriteFileAtomically(
+      path, absl::StrCat("# proto-file: protos/uavfarm/v1/task.proto\n"
+                         "# proto-message: uavfarm.v1.Suite\n",
+                         text));
 }
 
 absl::StatusOr<v1::Suite> LoadSuite(const v1::SuiteRef& ref) {

@@ -30,9 +30,6 @@ absl::Status ValidateSuite(const v1::Suite& suite);
 // Loads whatever a SuiteRef points at.
 absl::StatusOr<v1::Suite> LoadSuite(const v1::SuiteRef& ref);
 
-// Reads a whole file; NotFound / PermissionDenied name the path.
-absl::StatusOr<std::string> ReadFile(const std::string& path);
-
 // Task files are UTF-8 text (task texts travel in protobuf strings, which must be UTF-8; one
 // byte that is not would make every episode of the task unreadable). InvalidArgument
 // "FILE:LINE: byte 0xFF at offset N (column C) is not UTF-8 ..." names the first bad byte;

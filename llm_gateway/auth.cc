@@ -1,8 +1,7 @@
 #include "llm_gateway/auth.h"
 
-#include <openssl/crypto.h>
-
 #include "absl/strings/match.h"
+#include "base/secret.h"
 
 namespace uavfarm::gateway {
 
@@ -12,9 +11,7 @@ bool BearerMatches(absl::string_view header, absl::string_view token) {
       !absl::EqualsIgnoreCase(header.substr(0, kScheme.size()), kScheme)) {
     return false;
   }
-  const absl::string_view given = header.substr(kScheme.size());
-  if (given.size() != token.size()) return false;
-  return CRYPTO_memcmp(given.data(), token.data(), token.size()) == 0;
+  return base::SecretEquals(header.substr(kScheme.size()), token);
 }
 
 }  // namespace uavfarm::gateway

@@ -3,16 +3,14 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
-#include <fstream>
 #include <set>
-#include <sstream>
 
 #include "absl/strings/ascii.h"
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
-#include "google/protobuf/io/tokenizer.h"
-#include "google/protobuf/text_format.h"
+#include "base/file.h"
+#include "base/textproto.h"
 
 namespace uavfarm::gateway {
 
@@ -24,18 +22,6 @@ bool IsReasoningEffortWord(absl::string_view effort) {
   return true;
 }
 namespace {
-
-class CollectFirstError : public google::protobuf::io::ErrorCollector {
- public:
-  void AddError(int line, google::protobuf::io::ColumnNumber column,
-                const std::string& message) override {
-    if (first_.empty()) first_ = absl::StrCat(line + 1, ":", column + 1, ": ", message);
-  }
-  const std::string& first() const { return first_; }
-
- private:
-  std::string first_;
-};
 
 absl::Status ProfileError(const v1::ModelProfile& p, absl::string_view field,
                           absl::string_view problem) {
@@ -157,13 +143,7 @@ v1::CacheMode EffectiveCacheMode(const v1::GatewayConfig& config, const v1::Mode
 absl::StatusOr<v1::GatewayConfig> ParseGatewayConfig(absl::string_view text,
                                                      absl::string_view origin) {
   v1::GatewayConfig config;
-  google::protobuf::TextFormat::Parser parser;
-  CollectFirstError errors;
-  parser.RecordErrorsTo(&errors);
-  google::protobuf::io::ArrayInputStream input(text.data(), static_cast<int>(text.size()));
-  if (!parser.Parse(&input, &config)) {
-    return absl::InvalidArgumentError(absl::StrCat(origin, ":", errors.first()));
-  }
+  if (absl::Status s = base::ParseTextProto(text, origin, &config); !s.ok()) return s;
   if (absl::Status s = NormalizeGatewayConfig(&config); !s.ok()) {
     return absl::Status(s.code(), absl::StrCat(origin, ": ", s.message()));
   }
@@ -171,11 +151,11 @@ absl::StatusOr<v1::GatewayConfig> ParseGatewayConfig(absl::string_view text,
 }
 
 absl::StatusOr<v1::GatewayConfig> LoadGatewayConfig(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return absl::NotFoundError(absl::StrCat("gateway config: cannot open '", path, "'"));
-  std::stringstream buffer;
-  buffer << in.rdbuf();
-  return ParseGatewayConfig(buffer.str(), path);
+  absl::StatusOr<std::string> text = base::ReadFile(path);
+  if (!text.ok()) {
+    return absl::NotFoundError(absl::StrCat("gateway config: cannot open '", path, "'"));
+  }
+  return ParseGatewayConfig(*text, path);
 }
 
 absl::StatusOr<std::string> ResolveApiKey(const v1::ModelProfile& profile) {
@@ -189,14 +169,12 @@ absl::StatusOr<std::string> ResolveApiKey(const v1::ModelProfile& profile) {
     return std::string(absl::StripAsciiWhitespace(value));
   }
   if (!profile.api_key_file().empty()) {
-    std::ifstream in(profile.api_key_file(), std::ios::binary);
-    if (!in) {
+    absl::StatusOr<std::string> text = base::ReadFile(profile.api_key_file());
+    if (!text.ok()) {
       return absl::FailedPreconditionError(absl::StrCat(
           "profile '", profile.name(), "': cannot read key file '", profile.api_key_file(), "'"));
     }
-    std::stringstream buffer;
-    buffer << in.rdbuf();
-    std::string key(absl::StripAsciiWhitespace(buffer.str()));
+    std::string key(absl::StripAsciiWhitespace(*text));
     if (key.empty()) {
       return absl::FailedPreconditionError(absl::StrCat(
           "profile '", profile.name(), "': key file '", profile.api_key_file(), "' is empty"));

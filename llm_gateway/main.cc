@@ -4,8 +4,6 @@
 
 #include <cstdio>
 #include <cstdlib>
-#include <fstream>
-#include <sstream>
 #include <string>
 
 #include "absl/flags/flag.h"
@@ -14,6 +12,7 @@
 #include "absl/strings/ascii.h"
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
+#include "base/file.h"
 #include "base/version.h"
 #include "llm_gateway/config.h"
 #include "llm_gateway/log.h"
@@ -63,11 +62,9 @@ absl::StatusOr<std::string> BearerToken() {
     return std::string(absl::StripAsciiWhitespace(v));
   }
   if (!file.empty()) {
-    std::ifstream in(file, std::ios::binary);
-    if (!in) return absl::NotFoundError(absl::StrCat("--auth_token_file: cannot read ", file));
-    std::stringstream buffer;
-    buffer << in.rdbuf();
-    std::string token(absl::StripAsciiWhitespace(buffer.str()));
+    absl::StatusOr<std::string> text = uavfarm::base::ReadFile(file);
+    if (!text.ok()) return absl::NotFoundError(absl::StrCat("--auth_token_file: cannot read ", file));
+    std::string token(absl::StripAsciiWhitespace(*text));
     if (token.empty()) return absl::InvalidArgumentError("--auth_token_file: file is empty");
     return token;
   }

@@ -9,6 +9,7 @@
 #include "absl/strings/str_join.h"
 #include "absl/strings/str_replace.h"
 #include "absl/strings/str_split.h"
+#include "base/csv.h"
 #include "nlohmann/json.hpp"
 
 namespace uavfarm {
@@ -161,11 +162,6 @@ absl::StatusOr<std::string> RenderMarkdown(const Table& table) {
   return out;
 }
 
-std::string CsvField(absl::string_view field) {
-  if (field.find_first_of(",\"\r\n") == absl::string_view::npos) return std::string(field);
-  return absl::StrCat("\"", absl::StrReplaceAll(field, {{"\"", "\"\""}}), "\"");
-}
-
 absl::StatusOr<std::string> RenderCsv(const Table& table) {
   absl::Status status = ValidateTable(table);
   if (!status.ok()) return status;
@@ -174,12 +170,14 @@ absl::StatusOr<std::string> RenderCsv(const Table& table) {
   // A CSV travels without its title and notes: the provenance goes on every record.
   const bool provenance = !table.provenance.empty();
   if (provenance) fields.push_back(kProvenanceColumn);
-  for (size_t c = 0; c < table.columns.size(); ++c) fields.push_back(CsvField(FlatHeader(table, c)));
+  for (size_t c = 0; c < table.columns.size(); ++c) {
+    fields.push_back(base::CsvField(FlatHeader(table, c)));
+  }
   absl::StrAppend(&out, absl::StrJoin(fields, ","), "\r\n");
   for (const Row& row : table.rows) {
     fields.clear();
-    if (provenance) fields.push_back(CsvField(table.provenance));
-    for (const Cell& cell : row.cells) fields.push_back(CsvField(FormatCell(cell)));
+    if (provenance) fields.push_back(base::CsvField(table.provenance));
+    for (const Cell& cell : row.cells) fields.push_back(base::CsvField(FormatCell(cell)));
     absl::StrAppend(&out, absl::StrJoin(fields, ","), "\r\n");
   }
   return out;

@@ -52,9 +52,6 @@ absl::StatusOr<std::string> RenderLatex(const Table& table);
 // stop at it).
 std::string EscapeLatex(absl::string_view text);
 
-// Quotes one CSV field when RFC 4180 requires it.
-std::string CsvField(absl::string_view field);
-
 }  // namespace scoring
 }  // namespace uavfarm
 

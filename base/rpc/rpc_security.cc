@@ -2,14 +2,14 @@
 
 #include <cstdio>
 #include <cstdlib>
-#include <fstream>
-#include <sstream>
 #include <utility>
 #include <vector>
 
 #include "absl/strings/ascii.h"
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
+#include "base/file.h"
+#include "base/secret.h"
 #include "grpcpp/create_channel.h"
 #include "grpcpp/security/credentials.h"
 #include "grpcpp/support/client_interceptor.h"
@@ -18,16 +18,6 @@ namespace uavfarm::rpc {
 namespace {
 
 constexpr absl::string_view kScheme = "bearer ";
-
-// Constant time in the offered string's content: every byte is looked at whatever differs.
-bool SameSecret(absl::string_view given, absl::string_view expected) {
-  unsigned char diff = given.size() == expected.size() ? 0 : 1;
-  for (size_t i = 0; i < given.size(); ++i) {
-    diff |= static_cast<unsigned char>(given[i]) ^
-            static_cast<unsigned char>(expected.empty() ? 0 : expected[i % expected.size()]);
-  }
-  return diff == 0;
-}
 
 // Adds the bearer token to the initial metadata of every call made on a channel.
 class BearerInterceptor final : public grpc::experimental::Interceptor {
@@ -62,23 +52,19 @@ class BearerInterceptorFactory final
 }  // namespace
 
 absl::StatusOr<std::string> ReadPemFile(const std::string& path, absl::string_view what) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return absl::NotFoundError(absl::StrCat("cannot read ", what, " '", path, "'"));
-  std::stringstream buffer;
-  buffer << in.rdbuf();
-  if (buffer.str().find("-----BEGIN") == std::string::npos) {
+  absl::StatusOr<std::string> text = base::ReadFile(path);
+  if (!text.ok()) return absl::NotFoundError(absl::StrCat("cannot read ", what, " '", path, "'"));
+  if (text->find("-----BEGIN") == std::string::npos) {
     return absl::InvalidArgumentError(
         absl::StrCat(what, " '", path, "' holds no PEM block (-----BEGIN ...)"));
   }
-  return buffer.str();
+  return text;
 }
 
 absl::StatusOr<std::string> ReadSecretFile(const std::string& path, absl::string_view what) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return absl::NotFoundError(absl::StrCat("cannot read ", what, " '", path, "'"));
-  std::stringstream buffer;
-  buffer << in.rdbuf();
-  std::string secret(absl::StripAsciiWhitespace(buffer.str()));
+  absl::StatusOr<std::string> text = base::ReadFile(path);
+  if (!text.ok()) return absl::NotFoundError(absl::StrCat("cannot read ", what, " '", path, "'"));
+  std::string secret(absl::StripAsciiWhitespace(*text));
   if (secret.empty()) {
     return absl::InvalidArgumentError(absl::StrCat(what, " '", path, "' is empty"));
   }
@@ -180,7 +166,7 @@ grpc::Status CallGuard::Check(const grpc::ServerContext& context, absl::string_v
     const absl::string_view header(it->second.data(), it->second.size());
     if (header.size() >= kScheme.size() &&
         absl::EqualsIgnoreCase(header.substr(0, kScheme.size()), kScheme)) {
-      if (SameSecret(header.substr(kScheme.size()), token_)) return grpc::Status::OK;
+      if (base::SecretEquals(header.substr(kScheme.size()), token_)) return grpc::Status::OK;
       problem = "wrong bearer token";
     } else {
       problem = "authorization metadata is not 'Bearer <token>'";

@@ -15,6 +15,7 @@
 #include "absl/flags/parse.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_split.h"
+#include "base/file.h"
 #include "datasets/generator/generator.h"
 #include "datasets/suite_io.h"
 #include "scoring/match.h"
@@ -82,8 +83,8 @@ int main(int argc, char** argv) {
     if (absl::GetFlag(FLAGS_check)) {
       const std::string fresh = absl::StrCat(path, ".check");
       absl::Status w = uavfarm::datasets::WriteNativeSuite(*suite, fresh);
-      absl::StatusOr<std::string> want = uavfarm::datasets::ReadFile(fresh);
-      absl::StatusOr<std::string> have = uavfarm::datasets::ReadFile(path);
+      absl::StatusOr<std::string> want = uavfarm::base::ReadFile(fresh);
+      absl::StatusOr<std::string> have = uavfarm::base::ReadFile(path);
       std::remove(fresh.c_str());
       if (!w.ok() || !want.ok()) {
         std::fprintf(stderr, "uavfarm-generate-suites: %s\n",

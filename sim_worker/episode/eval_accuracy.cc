@@ -14,6 +14,7 @@
 #include "absl/strings/str_split.h"
 #include "absl/strings/strip.h"
 #include "absl/synchronization/mutex.h"
+#include "base/csv.h"
 #include "datasets/clgsce.h"
 #include "nlohmann/json.hpp"
 #include "sim_worker/episode/flight.h"
@@ -29,16 +30,6 @@ std::vector<std::string> Lines(const std::string& text) {
   std::vector<std::string> lines = absl::StrSplit(text, '\n');
   while (!lines.empty() && absl::StripAsciiWhitespace(lines.back()).empty()) lines.pop_back();
   return lines;
-}
-
-std::string CsvField(const std::string& s) {
-  if (s.find_first_of(",\"\n") == std::string::npos) return s;
-  std::string out = "\"";
-  for (char c : s) {
-    if (c == '"') out += '"';
-    out += c;
-  }
-  return out + "\"";
 }
 
 }  // namespace
@@ -309,9 +300,10 @@ absl::StatusOr<std::string> FormatEvalAccuracy(const EvalAccuracyReport& report,
         "configuration,parts,correct_items,correct_accepted,incorrect_items,incorrect_rejected,"
         "accuracy_correct,accuracy_incorrect,accuracy_total\n";
     for (const ConfigAccuracy& c : report.configs) {
-      absl::StrAppendFormat(&out, "%s,%s,%d,%d,%d,%d,%.6f,%.6f,%.6f\n", CsvField(c.config),
-                            CsvField(c.parts), c.yes_items, c.yes_correct, c.no_items,
-                            c.no_correct, c.on_correct(), c.on_incorrect(), c.total());
+      absl::StrAppendFormat(&out, "%s,%s,%d,%d,%d,%d,%.6f,%.6f,%.6f\n",
+                            base::CsvField(c.config), base::CsvField(c.parts), c.yes_items,
+                            c.yes_correct, c.no_items, c.no_correct, c.on_correct(),
+                            c.on_incorrect(), c.total());
     }
     return out;
   }

@@ -1,11 +1,9 @@
 #include "sim_worker/episode/prompt_pack.h"
 
 #include <filesystem>
-#include <fstream>
 #include <functional>
 #include <optional>
 #include <set>
-#include <sstream>
 
 #include "absl/status/status.h"
 #include "absl/strings/match.h"
@@ -15,6 +13,7 @@
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_split.h"
 #include "absl/strings/strip.h"
+#include "base/file.h"
 #include "base/utf8.h"
 #include "datasets/clgsce.h"
 #include "sim_worker/episode/embedded_prompts.h"
@@ -611,13 +610,10 @@ std::string Fnv1a64Hex(absl::string_view text) {
 }
 
 absl::StatusOr<std::string> ReadTextFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return absl::NotFoundError(absl::StrCat("cannot read ", path));
-  std::stringstream ss;
-  ss << in.rdbuf();
-  if (in.bad()) return absl::NotFoundError(absl::StrCat("error reading ", path));
+  absl::StatusOr<std::string> text = base::ReadFile(path);
+  if (!text.ok()) return absl::NotFoundError(absl::StrCat("cannot read ", path));
   // Python's text mode (as the published code reads its prompts) turns CRLF into LF.
-  return absl::StrReplaceAll(ss.str(), {{"\r\n", "\n"}});
+  return absl::StrReplaceAll(*text, {{"\r\n", "\n"}});
 }
 
 absl::StatusOr<PromptPack> LoadPromptPack(absl::string_view spec) {

@@ -28,5 +28,5 @@ uavfarm_target(uavfarm_synthetic)
 # Uses only the inline parts of llm_gateway/providers/provider.h, so it does not link the
 # gateway library (which links this one to register the provider).
 target_link_libraries(uavfarm_synthetic
-  PUBLIC uavfarm_protos uavfarm_datasets absl::status absl::statusor absl::strings
+  PUBLIC uavfarm_base_proto uavfarm_protos uavfarm_datasets absl::status absl::statusor absl::strings
          absl::str_format absl::synchronization absl::time)

@@ -1,12 +1,10 @@
 #include "llm_gateway/providers/synthetic/synthetic_config.h"
 
 #include <cmath>
-#include <fstream>
-#include <sstream>
 
 #include "absl/strings/str_cat.h"
-#include "google/protobuf/io/tokenizer.h"
-#include "google/protobuf/text_format.h"
+#include "base/file.h"
+#include "base/textproto.h"
 #include "llm_gateway/providers/synthetic/flight_plan.h"
 #include "llm_gateway/providers/synthetic/observation_parser.h"
 
@@ -16,18 +14,6 @@ namespace uavfarm::synthetic {
 extern const char kSyntheticDefaultsText[];
 
 namespace {
-
-class ErrorCollector : public google::protobuf::io::ErrorCollector {
- public:
-  void AddError(int line, google::protobuf::io::ColumnNumber column,
-                const std::string& message) override {
-    if (first_.empty()) first_ = absl::StrCat("line ", line + 1, ":", column + 1, ": ", message);
-  }
-  const std::string& first() const { return first_; }
-
- private:
-  std::string first_;
-};
 
 absl::Status Probability(double p, const std::string& field) {
   if (!(p >= 0 && p <= 1)) {
@@ -69,21 +55,14 @@ absl::StatusOr<v1::SyntheticConfig> ParseSyntheticConfig(absl::string_view text,
                                                          const std::string& source,
                                                          const std::string& base_dir) {
   v1::SyntheticConfig config;
-  google::protobuf::TextFormat::Parser parser;
-  ErrorCollector defaults_errors;
-  parser.RecordErrorsTo(&defaults_errors);
-  if (!parser.ParseFromString(std::string(DefaultConfigText()), &config)) {
-    return absl::InternalError(absl::StrCat("built-in synthetic defaults do not parse: ",
-                                            defaults_errors.first()));
+  if (absl::Status s =
+          base::ParseTextProto(DefaultConfigText(), "built-in synthetic defaults", &config);
+      !s.ok()) {
+    return absl::InternalError(s.message());
   }
   if (!text.empty()) {
     v1::SyntheticConfig overrides;
-    ErrorCollector errors;
-    parser.RecordErrorsTo(&errors);
-    if (!parser.ParseFromString(std::string(text), &overrides)) {
-      return absl::InvalidArgumentError(
-          absl::StrCat(source, ": not a uavfarm.v1.SyntheticConfig: ", errors.first()));
-    }
+    if (absl::Status s = base::ParseTextProto(text, source, &overrides); !s.ok()) return s;
     for (v1::SuiteRef& ref : *overrides.mutable_suites()) {
       if (ref.has_clgsce()) {
         ref.mutable_clgsce()->set_directory(Resolve(ref.clgsce().directory(), base_dir));
@@ -92,12 +71,8 @@ absl::StatusOr<v1::SyntheticConfig> ParseSyntheticConfig(absl::string_view text,
       }
     }
     // Merge the file's text over the defaults so fields it sets to 0 still override.
-    ErrorCollector merge_errors;
-    parser.RecordErrorsTo(&merge_errors);
     v1::SyntheticConfig merged = config;
-    if (!parser.MergeFromString(std::string(text), &merged)) {
-      return absl::InvalidArgumentError(absl::StrCat(source, ": ", merge_errors.first()));
-    }
+    if (absl::Status s = base::MergeTextProto(text, source, &merged); !s.ok()) return s;
     *merged.mutable_suites() = config.suites();
     merged.mutable_suites()->MergeFrom(overrides.suites());
     config = std::move(merged);
@@ -113,13 +88,13 @@ absl::StatusOr<v1::SyntheticConfig> DefaultSyntheticConfig() {
 }
 
 absl::StatusOr<v1::SyntheticConfig> LoadSyntheticConfig(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return absl::NotFoundError(absl::StrCat("synthetic config '", path, "' cannot be read"));
-  std::stringstream buffer;
-  buffer << in.rdbuf();
+  absl::StatusOr<std::string> text = base::ReadFile(path);
+  if (!text.ok()) {
+    return absl::NotFoundError(absl::StrCat("synthetic config '", path, "' cannot be read"));
+  }
   const size_t slash = path.rfind('/');
   const std::string dir = slash == std::string::npos ? "." : path.substr(0, slash);
-  return ParseSyntheticConfig(buffer.str(), path, dir);
+  return ParseSyntheticConfig(*text, path, dir);
 }
 
 absl::Status ValidateSyntheticConfig(const v1::SyntheticConfig& config) {

@@ -5,6 +5,7 @@
 #include <set>
 
 #include "absl/strings/str_cat.h"
+#include "base/file.h"
 #include "datasets/generator/complexity.h"
 #include "datasets/generator/generator.h"
 #include "datasets/suite_io.h"
@@ -37,8 +38,8 @@ TEST(ShippedSuitesTest, FilesAreByteIdenticalToWhatTheirRecipesGenerate) {
     ASSERT_TRUE(fresh.ok()) << fresh.status();
     const std::string tmp = absl::StrCat(::testing::TempDir(), "/", recipe.name, ".textproto");
     ASSERT_TRUE(WriteNativeSuite(*fresh, tmp).ok());
-    absl::StatusOr<std::string> want = ReadFile(tmp);
-    absl::StatusOr<std::string> have = ReadFile(SourcePath(recipe.name));
+    absl::StatusOr<std::string> want = base::ReadFile(tmp);
+    absl::StatusOr<std::string> have = base::ReadFile(SourcePath(recipe.name));
     std::remove(tmp.c_str());
     ASSERT_TRUE(want.ok() && have.ok()) << have.status();
     EXPECT_TRUE(*want == *have) << SourcePath(recipe.name)

@@ -93,13 +93,8 @@ Table EdgeTable() {
 
 TEST(RenderTest, EdgeTableGoldens) { ExpectAllGoldens("edge", EdgeTable()); }
 
+// Field quoting itself is base::CsvField's (tests/unit/base/csv_test.cc).
 TEST(RenderTest, CsvQuotesPerRfc4180) {
-  EXPECT_EQ(CsvField("plain"), "plain");
-  EXPECT_EQ(CsvField("a,b"), "\"a,b\"");
-  EXPECT_EQ(CsvField("say \"hi\""), "\"say \"\"hi\"\"\"");
-  EXPECT_EQ(CsvField("two\nlines"), "\"two\nlines\"");
-  EXPECT_EQ(CsvField("cr\r"), "\"cr\r\"");
-  EXPECT_EQ(CsvField(""), "");
   std::string csv = *RenderCsv(EdgeTable());
   // Every record ends in CRLF; the header flattens groups.
   EXPECT_EQ(csv.substr(0, csv.find("\r\n")),
