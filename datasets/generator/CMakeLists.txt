@@ -12,12 +12,12 @@ target_sources(uavfarm_generator
     families.h generator.h rng.h
   PRIVATE FILE_SET internal_headers TYPE HEADERS BASE_DIRS ${PROJECT_SOURCE_DIR} FILES
     complexity.h plan.h text.h)
-target_link_libraries(uavfarm_generator PUBLIC uavfarm_datasets uavfarm_protos absl::status
+target_link_libraries(uavfarm_generator PUBLIC uavfarm_protos absl::status
   absl::statusor absl::strings absl::str_format)
 
 # Regenerates (or checks) the shipped suites and flies every task's ground truth in the
 # simulator; run through scripts/generate-suites.
 add_executable(uavfarm-generate-suites generate_suites_main.cc)
 uavfarm_target(uavfarm-generate-suites)
-target_link_libraries(uavfarm-generate-suites PRIVATE uavfarm_generator uavfarm_oracle
+target_link_libraries(uavfarm-generate-suites PRIVATE uavfarm_datasets uavfarm_generator uavfarm_oracle
   uavfarm_scoring absl::flags absl::flags_parse absl::strings absl::str_format)

@@ -4,4 +4,4 @@
 uavfarm_test(datasets_gen_test
   SOURCES plan_test.cc complexity_test.cc families_test.cc text_agreement_test.cc
           shipped_suites_test.cc
-  LIBS uavfarm_generator uavfarm_oracle uavfarm_scoring)
+  LIBS uavfarm_datasets uavfarm_generator uavfarm_oracle uavfarm_scoring)
