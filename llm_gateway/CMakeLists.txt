@@ -24,7 +24,7 @@ add_library(uavfarm_gateway
   providers/sse.cc)
 uavfarm_target(uavfarm_gateway)
 target_link_libraries(uavfarm_gateway
-  PUBLIC uavfarm_protos uavfarm_base_proto absl::status absl::statusor absl::strings absl::str_format
+  PUBLIC uavfarm_protos uavfarm_base_proto uavfarm_base_log absl::status absl::statusor absl::strings absl::str_format
          absl::synchronization absl::time
   PRIVATE CURL::libcurl SQLite::SQLite3 OpenSSL::Crypto PkgConfig::HTTPLIB
           nlohmann_json::nlohmann_json gRPC::grpc++ gRPC::grpc++_reflection absl::cleanup Threads::Threads

@@ -94,7 +94,8 @@ void Accounting::Settle(const std::string& sweep, double estimate_usd, double sp
   }
   if (absl::Status s = Journal(sweep, b); !s.ok()) {
     // The record keeps the reservation, which is at least the spend: a restart errs high.
-    LogLine(absl::StrCat("sweep '", sweep, "': cannot record the settled spend: ", s.message()));
+    LogLine(base::LogLevel::kWarning,
+            absl::StrCat("sweep '", sweep, "': cannot record the settled spend: ", s.message()));
   }
   settled_.SignalAll();
 }

@@ -201,8 +201,8 @@ void ResponseCache::WriterLoop() {
     }
     if (!written.ok()) {
       // The callers have their answers; a lost entry costs only a repeat call.
-      LogLine(absl::StrCat("cache write of ", batch.size(), " entries failed: ",
-                           written.message()));
+      LogLine(base::LogLevel::kWarning, absl::StrCat("cache write of ", batch.size(),
+                                                     " entries failed: ", written.message()));
     }
     absl::MutexLock lock(&mu_);
     for (const auto& [key, entry] : batch) {

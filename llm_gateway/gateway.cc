@@ -172,7 +172,8 @@ absl::StatusOr<std::unique_ptr<Gateway>> Gateway::Create(GatewayOptions options)
       if (!options.providers.Has(p.provider())) {
         return options.providers.Create(p, ProviderContext{"", options.clock}).status();
       }
-      LogLine(absl::StrCat("profile '", p.name(), "' cannot serve: ", key.status().message()));
+      LogLine(base::LogLevel::kWarning,
+              absl::StrCat("profile '", p.name(), "' cannot serve: ", key.status().message()));
       provider = std::unique_ptr<Provider>(new MissingKeyProvider(key.status()));
     }
     Profile& profile = gateway->profiles_[p.name()];
@@ -202,8 +203,9 @@ absl::Status Gateway::CheckProfile(const std::string& name, absl::Time deadline)
   }
   absl::Status s = it->second.provider->Check(deadline);
   if (!s.ok()) {
-    LogLine(absl::StrCat("check profile=", name, " status=",
-                         absl::StatusCodeToString(s.code()), " error=", s.message()));
+    LogLine(base::LogLevel::kWarning,
+            absl::StrCat("check profile=", name, " status=", absl::StatusCodeToString(s.code()),
+                         " error=", s.message()));
   }
   return s;
 }
@@ -250,8 +252,8 @@ absl::StatusOr<v1::CompleteResponse> Gateway::Complete(const v1::CompleteRequest
       response.set_cache_hit(true);
       response.set_attempts(0);
       response.clear_queued_s();
-      LogLine(absl::StrCat("complete profile=", name, " sweep=", sweep, " key=",
-                           key.substr(0, 12), " cache=hit"));
+      LogLine(base::LogLevel::kVerbose, absl::StrCat("complete profile=", name, " sweep=", sweep,
+                                                     " key=", key.substr(0, 12), " cache=hit"));
       return response;
     }
   }
@@ -267,16 +269,17 @@ absl::StatusOr<v1::CompleteResponse> Gateway::Complete(const v1::CompleteRequest
     // retries) nor go into a result: each bad sequence becomes U+FFFD, and the log says where.
     if (const std::vector<std::string> fields = base::MakeValidUtf8Fields(&*response);
         !fields.empty()) {
-      LogLine(absl::StrCat("complete profile=", name, " sweep=", sweep, " key=",
-                           key.substr(0, 12), " invalid UTF-8 replaced with U+FFFD in ",
-                           absl::StrJoin(fields, ", ")));
+      LogLine(base::LogLevel::kWarning,
+              absl::StrCat("complete profile=", name, " sweep=", sweep, " key=", key.substr(0, 12),
+                           " invalid UTF-8 replaced with U+FFFD in ", absl::StrJoin(fields, ", ")));
     }
   }
   if (!response.ok()) {
     accounting_.Failed(name, sweep);
-    LogLine(absl::StrCat("complete profile=", name, " sweep=", sweep, " key=", key.substr(0, 12),
-                         " status=", absl::StatusCodeToString(response.status().code()), " error=",
-                         response.status().message()));
+    LogLine(base::LogLevel::kWarning,
+            absl::StrCat("complete profile=", name, " sweep=", sweep, " key=", key.substr(0, 12),
+                         " status=", absl::StatusCodeToString(response.status().code()),
+                         " error=", response.status().message()));
     return response;
   }
   if (profile.cache_mode == v1::CACHE_READ_WRITE && policy != v1::CACHE_POLICY_NO_STORE) {
@@ -290,14 +293,16 @@ absl::StatusOr<v1::CompleteResponse> Gateway::Complete(const v1::CompleteRequest
                                      /*replace=*/policy == v1::CACHE_POLICY_REFRESH);
         !s.ok()) {
       // The caller still gets its answer; a lost cache entry costs only a repeat call.
-      LogLine(absl::StrCat("cache put failed for key=", key.substr(0, 12), ": ", s.message()));
+      LogLine(base::LogLevel::kWarning,
+              absl::StrCat("cache put failed for key=", key.substr(0, 12), ": ", s.message()));
     }
   }
-  LogLine(absl::StrCat("complete profile=", name, " sweep=", sweep, " key=", key.substr(0, 12),
-                       " attempts=", response->attempts(), " latency=",
-                       absl::StrFormat("%.3fs", response->latency_s()),
+  LogLine(base::LogLevel::kVerbose,
+          absl::StrCat("complete profile=", name, " sweep=", sweep, " key=", key.substr(0, 12),
+                       " attempts=", response->attempts(),
+                       " latency=", absl::StrFormat("%.3fs", response->latency_s()),
                        " cost_usd=", absl::StrFormat("%.6f", response->cost_usd()),
-                       policy == v1::CACHE_POLICY_DEFAULT ? ""
+                       policy == v1::CACHE_POLICY_DEFAULT   ? ""
                        : policy == v1::CACHE_POLICY_REFRESH ? " cache=refresh"
                                                             : " cache=no-store",
                        response->provider_request_id().empty() ? "" : " provider_request_id=",
@@ -409,7 +414,8 @@ absl::StatusOr<v1::CompleteResponse> Gateway::CallProvider(Profile& profile,
       // (the worst case) as its spend; the usage reported is the estimate.
       outcome.reply.prompt_tokens = prompt_estimate;
       outcome.reply.completion_tokens = completion_worst_case;
-      LogLine(absl::StrCat("stream profile=", config.name(), " key=", key.substr(0, 12),
+      LogLine(base::LogLevel::kWarning,
+              absl::StrCat("stream profile=", config.name(), " key=", key.substr(0, 12),
                            " reported no usage; charged the reserved worst case"));
     }
     const absl::Duration latency = clock_->Now() - started;

@@ -1,12 +1,10 @@
 #include "llm_gateway/log.h"
 
-#include <cstdio>
 #include <utility>
+#include <vector>
 
 #include "absl/strings/str_cat.h"
 #include "absl/synchronization/mutex.h"
-#include "absl/time/clock.h"
-#include "absl/time/time.h"
 
 namespace uavfarm::gateway {
 namespace {
@@ -38,22 +36,28 @@ LogSink SetLogSink(LogSink sink) {
   return previous;
 }
 
-void LogLine(absl::string_view text) {
-  std::string tagged;
-  absl::string_view line = text;
-  if (!current_tag.empty()) {
-    tagged = absl::StrCat(text, " ", current_tag);
-    line = tagged;
+void LogLine(base::LogLevel level, absl::string_view text) {
+  {
+    absl::MutexLock lock(&SinkMutex());
+    if (Sink()) {
+      if (current_tag.empty()) {
+        Sink()(text);
+      } else {
+        Sink()(absl::StrCat(text, " ", current_tag));
+      }
+      return;
+    }
   }
-  absl::MutexLock lock(&SinkMutex());
-  if (Sink()) {
-    Sink()(line);
-    return;
+  if (!base::LogEnabled(level)) return;
+  std::vector<base::LogField> fields;
+  // A tag is "key=value"; anything else is kept whole under "tag".
+  if (const size_t eq = current_tag.find('='); eq != std::string::npos && eq > 0) {
+    fields.emplace_back(absl::string_view(current_tag).substr(0, eq),
+                        absl::string_view(current_tag).substr(eq + 1));
+  } else if (!current_tag.empty()) {
+    fields.emplace_back("tag", current_tag);
   }
-  const std::string stamp =
-      absl::FormatTime("%Y-%m-%dT%H:%M:%E3SZ", absl::Now(), absl::UTCTimeZone());
-  std::fprintf(stderr, "%s gateway %.*s\n", stamp.c_str(), static_cast<int>(line.size()),
-               line.data());
+  base::Log(level, "gateway", text, std::move(fields));
 }
 
 }  // namespace uavfarm::gateway

@@ -13,6 +13,7 @@
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "base/file.h"
+#include "base/log.h"
 #include "base/version.h"
 #include "llm_gateway/config.h"
 #include "llm_gateway/log.h"
@@ -43,7 +44,7 @@ using uavfarm::gateway::GatewayServer;
 using uavfarm::gateway::GatewayServerOptions;
 
 int Fail(const absl::Status& status) {
-  std::fprintf(stderr, "uavfarm-gateway: %s\n", std::string(status.message()).c_str());
+  uavfarm::base::LogError("gateway", status.message());
   return 1;
 }
 
@@ -91,6 +92,7 @@ int main(int argc, char** argv) {
       "Rate-limited, caching, cost-accounting gateway in front of LLM providers.");
   uavfarm::SetVersionFlag("uavfarm-gateway");
   absl::ParseCommandLine(argc, argv);
+  uavfarm::base::InitLogFromFlags();
   if (absl::GetFlag(FLAGS_config).empty()) {
     return Fail(absl::InvalidArgumentError("--config is required"));
   }

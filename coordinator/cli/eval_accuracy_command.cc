@@ -20,6 +20,7 @@
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_split.h"
+#include "base/log.h"
 #include "coordinator/cli/commands.h"
 #include "datasets/clgsce.h"
 #include "grpcpp/create_channel.h"
@@ -56,7 +57,8 @@ ABSL_FLAG(uint64_t, eval_seed, 0, "eval-accuracy: seed in the sample keys");
 ABSL_FLAG(int, eval_parallel, 4, "eval-accuracy: requests in flight at once");
 ABSL_FLAG(std::string, eval_log, "",
           "eval-accuracy: append the in-process gateway's log (a line per call) to this file; "
-          "without it only failed calls are printed, on stderr");
+          "without it a call is a verbose log event (--log_level=verbose) and only failed calls "
+          "are printed");
 
 namespace uavfarm::cli {
 namespace {
@@ -135,7 +137,8 @@ int RunEvalAccuracy(const Args& args) {
   if (items.empty()) return Fail("no items to evaluate");
 
   // An in-process gateway logs a line per call — 480 for the published items — which would bury
-  // the result: only failed calls reach stderr, and --eval_log keeps every line in a file.
+  // the result: those lines are verbose log events, failed calls warnings, and --eval_log keeps
+  // every line in a file.
   struct QuietLog {
     std::shared_ptr<std::ofstream> file;
     std::shared_ptr<std::atomic<int64_t>> quiet = std::make_shared<std::atomic<int64_t>>(0);
@@ -146,18 +149,18 @@ int RunEvalAccuracy(const Args& args) {
     }
   } quiet_log;
   auto quiet_gateway_log = [&quiet_log]() -> absl::Status {
-    if (const std::string path = absl::GetFlag(FLAGS_eval_log); !path.empty()) {
-      quiet_log.file = std::make_shared<std::ofstream>(path, std::ios::app);
-      if (!*quiet_log.file) return absl::UnavailableError(absl::StrCat("cannot write ", path));
-    }
+    const std::string path = absl::GetFlag(FLAGS_eval_log);
+    if (path.empty()) return absl::OkStatus();  // The farm's log filters by level.
+    quiet_log.file = std::make_shared<std::ofstream>(path, std::ios::app);
+    if (!*quiet_log.file) return absl::UnavailableError(absl::StrCat("cannot write ", path));
     auto file = quiet_log.file;
     auto quiet = quiet_log.quiet;
     auto mu = std::make_shared<std::mutex>();
     quiet_log.previous = gateway::SetLogSink([file, quiet, mu](absl::string_view line) {
       std::lock_guard<std::mutex> lock(*mu);
-      if (file) *file << line << '\n';
+      *file << line << '\n';
       if (absl::StrContains(line, " status=")) {
-        std::fprintf(stderr, "%.*s\n", static_cast<int>(line.size()), line.data());
+        base::LogWarning("gateway", line);
       } else {
         ++*quiet;
       }
@@ -205,9 +208,9 @@ int RunEvalAccuracy(const Args& args) {
   absl::StatusOr<episode::EvalAccuracyReport> report =
       episode::RunEvalAccuracy(llm, items, options, cancelled);
   if (quiet_log.installed && *quiet_log.quiet > 0) {
-    std::fprintf(stderr, "eval-accuracy: %lld gateway calls answered%s\n",
-                 static_cast<long long>(quiet_log.quiet->load()),
-                 quiet_log.file ? " (each logged in --eval_log)" : "");
+    base::LogInfo("eval-accuracy", "gateway calls answered",
+                  {{"calls", static_cast<int64_t>(quiet_log.quiet->load())},
+                   {"log", absl::GetFlag(FLAGS_eval_log)}});
   }
   if (!report.ok()) return Fail(std::string(report.status().message()), 1);
   if (absl::StartsWith(report->model, "synthetic-")) synthetic = true;
