@@ -39,6 +39,7 @@ target_sources(uavfarm_coordinator
     report_labels.h report_methods.h report_paired.h report_prompts.h report_replies.h)
 target_link_libraries(uavfarm_coordinator PUBLIC
   uavfarm_protos uavfarm_base_proto uavfarm_datasets uavfarm_scoring uavfarm_episode uavfarm_base_rpc
+  uavfarm_base_log
   gRPC::grpc++ SQLite::SQLite3 OpenSSL::Crypto nlohmann_json::nlohmann_json absl::flat_hash_set absl::status absl::statusor absl::strings absl::synchronization absl::time)
 target_link_libraries(uavfarm_coordinator PRIVATE PkgConfig::RSVG)
 

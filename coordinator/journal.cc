@@ -6,7 +6,6 @@
 #include <sqlite3.h>
 
 #include <algorithm>
-#include <cstdio>
 #include <functional>
 #include <map>
 #include <regex>
@@ -14,6 +13,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
+#include "base/log.h"
 #include "base/proto_utf8.h"
 #include "base/utf8.h"
 
@@ -263,7 +263,8 @@ absl::Status FailUnreadableSpec(journal_internal::StatementCache& statements,
                                 const std::string& episode_id) {
   const std::string reason = absl::StrCat(
       "journal: the stored spec of episode ", episode_id, " does not parse (corrupt row)");
-  std::fprintf(stderr, "%s; recorded failed\n", reason.c_str());
+  base::LogError("journal", "stored episode spec does not parse; recorded failed",
+                 {{"episode", episode_id}});
   Stmt q(statements, "SELECT sweep_id, seq, attempts FROM episodes WHERE episode_id=?");
   q.Bind(1, episode_id);
   if (q.Step() != SQLITE_ROW) return q.Error("read unreadable episode");
@@ -292,9 +293,10 @@ v1::EpisodeResult Storable(const v1::EpisodeResult& result) {
   v1::EpisodeResult stored = result;
   if (base::FirstInvalidUtf8Field(result).empty()) return stored;
   const std::vector<std::string> fields = base::MakeValidUtf8Fields(&stored);
-  std::fprintf(stderr,
-               "journal: result of episode %s held invalid UTF-8 in %s; stored with U+FFFD\n",
-               result.episode_id().c_str(), absl::StrJoin(fields, ", ").c_str());
+  base::LogWarning("journal", "result held invalid UTF-8; stored with U+FFFD",
+                   {{"sweep", result.sweep_id()},
+                    {"episode", result.episode_id()},
+                    {"fields", absl::StrJoin(fields, ",")}});
   return stored;
 }
 
@@ -888,7 +890,8 @@ v1::EpisodeResult Journal::UnreadableResult(const std::string& episode_id,
   r.set_failure_reason(absl::StrCat("journal: the stored result of episode ", episode_id,
                                     " does not parse (corrupt row)"));
   if (reported_unreadable_.insert(episode_id).second) {
-    std::fprintf(stderr, "%s; counted as failed\n", r.failure_reason().c_str());
+    base::LogError("journal", "stored episode result does not parse; counted as failed",
+                   {{"sweep", sweep_id}, {"episode", episode_id}});
   }
   return r;
 }

@@ -164,8 +164,8 @@ class Journal {
   absl::StatusOr<std::optional<v1::EpisodeResult>> Result(const std::string& episode_id);
 
   // The sweep's results (done and failed episodes), in plan order. A stored result that does
-  // not parse stands as that episode's failure, its reason naming the episode (reported on
-  // stderr once per episode), so one bad row does not hide the others or stop the report.
+  // not parse stands as that episode's failure, its reason naming the episode (logged as an
+  // error once per episode), so one bad row does not hide the others or stop the report.
   // ResultSummaries does the same.
   absl::StatusOr<std::vector<v1::EpisodeResult>> Results(const std::string& sweep_id);
 
@@ -186,7 +186,7 @@ class Journal {
   absl::StatusOr<SweepCounts> CountsLocked(const std::string& sweep_id)
       ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
 
-  // The stand-in for an unreadable result row of `episode_id`, reported on stderr the first
+  // The stand-in for an unreadable result row of `episode_id`, logged as an error the first
   // time this journal meets it.
   v1::EpisodeResult UnreadableResult(const std::string& episode_id, const std::string& sweep_id)
       ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);

@@ -14,7 +14,10 @@
 #include "absl/flags/flag.h"
 #include "absl/flags/parse.h"
 #include "absl/flags/usage.h"
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
+#include "base/log.h"
 #include "base/file.h"
 #include "base/rpc/env_flags.h"
 #include "base/rpc/rpc_security.h"
@@ -50,7 +53,7 @@ ABSL_FLAG(double, shutdown_grace, 10, "Seconds calls in flight may take to finis
 namespace {
 
 int Fail(const absl::Status& status) {
-  std::fprintf(stderr, "uavfarm-coordinator: %s\n", std::string(status.message()).c_str());
+  uavfarm::base::LogError("coordinator", status.message());
   return 1;
 }
 
@@ -72,6 +75,7 @@ int main(int argc, char** argv) {
   }
   uavfarm::SetVersionFlag("uavfarm-coordinator");
   absl::ParseCommandLine(argc, argv);
+  uavfarm::base::InitLogFromFlags();
 
   absl::StatusOr<std::string> token = uavfarm::rpc::ResolveBearerToken(
       absl::GetFlag(FLAGS_auth_token_env), absl::GetFlag(FLAGS_auth_token_file));
@@ -115,8 +119,9 @@ int main(int argc, char** argv) {
   const std::string env_note =
       from_env.empty() ? "" : ", from env: " + absl::StrJoin(from_env, " ");
   const std::string metrics_note = metrics ? ", metrics on " + metrics->address() : "";
-  std::fprintf(stderr,
-               "uavfarm-coordinator: serving on %s (%s, %s), journal %s, lease ttl %gs%s%s%s%s\n",
+  uavfarm::base::LogInfo(
+      "coordinator",
+      absl::StrFormat("serving on %s (%s, %s), journal %s, lease ttl %gs%s%s%s%s",
                (*server)->address().c_str(),
                uavfarm::rpc::TlsEnabled(rpc.security)
                    ? (rpc.security.tls_client_ca_file.empty() ? "tls" : "mutual tls")
@@ -125,18 +130,19 @@ int main(int argc, char** argv) {
                absl::GetFlag(FLAGS_journal).c_str(), options.lease_ttl_s,
                (*server)->health_address().empty() ? "" : ", health on ",
                (*server)->health_address().c_str(),
-               metrics_note.c_str(), env_note.c_str());
+               metrics_note.c_str(), env_note.c_str()));
   if (!absl::GetFlag(FLAGS_port_file).empty()) {
     WritePortFile(absl::GetFlag(FLAGS_port_file), (*server)->address());
   }
   int received = 0;
   sigwait(&signals, &received);
-  std::fprintf(stderr, "uavfarm-coordinator: signal %d: draining calls (up to %gs)\n", received,
-               absl::GetFlag(FLAGS_shutdown_grace));
+  uavfarm::base::LogInfo("coordinator",
+                         absl::StrFormat("signal %d: draining calls (up to %gs)", received,
+                                         absl::GetFlag(FLAGS_shutdown_grace)));
   if (metrics) metrics->Stop();
   (*server)->Shutdown(absl::GetFlag(FLAGS_shutdown_grace));
   server->reset();  // Closes the journal: the WAL is checkpointed into the journal file.
-  std::fprintf(stderr, "uavfarm-coordinator: journal %s closed; stopped\n",
-               absl::GetFlag(FLAGS_journal).c_str());
+  uavfarm::base::LogInfo("coordinator", absl::StrCat("journal ", absl::GetFlag(FLAGS_journal),
+                                                     " closed; stopped"));
   return 0;
 }

@@ -5,6 +5,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/time/clock.h"
+#include "base/log.h"
 #include "base/rpc/status.h"
 #include "coordinator/planner.h"
 
@@ -200,6 +201,11 @@ grpc::Status CoordinatorService::LeaseEpisodes(grpc::ServerContext*,
   if (!leases.ok()) return rpc::ToGrpcStatus(leases.status());
   if (leases->empty()) FinishIdleSweeps();
   for (LeaseRow& row : *leases) {
+    base::LogVerbose("coordinator", "episode leased",
+                     {{"sweep", row.episode.sweep_id()},
+                      {"episode", row.episode.episode_id()},
+                      {"worker", request->worker_id()},
+                      {"lease", row.lease_id}});
     v1::Lease* lease = response->add_leases();
     lease->set_lease_id(row.lease_id);
     *lease->mutable_episode() = std::move(row.episode);
@@ -239,14 +245,28 @@ grpc::Status CoordinatorService::ReportEpisode(grpc::ServerContext*,
   }
   response->set_accepted(*outcome == CommitOutcome::kAccepted ||
                          *outcome == CommitOutcome::kFailed);
+  if (base::LogEnabled(base::LogLevel::kVerbose)) {
+    const char* outcome_name = *outcome == CommitOutcome::kAccepted    ? "accepted"
+                               : *outcome == CommitOutcome::kDuplicate ? "duplicate"
+                               : *outcome == CommitOutcome::kRetry     ? "retry"
+                                                                       : "failed";
+    base::LogVerbose(
+        "coordinator",
+        result.status() == v1::EPISODE_DONE ? "episode reported" : "episode failed",
+        {{"sweep", result.sweep_id()},
+         {"episode", result.episode_id()},
+         {"worker", result.worker_id()},
+         {"outcome", outcome_name},
+         {"reason", result.failure_reason()}});
+  }
   if (*outcome == CommitOutcome::kAccepted) {
     absl::MutexLock lock(&mu_);
     AddToTally(TallyFor(result.sweep_id()), result, now);
   }
   if (*outcome == CommitOutcome::kAccepted || *outcome == CommitOutcome::kFailed) {
     if (absl::Status s = MaybeFinish(result.sweep_id()); !s.ok()) {
-      std::fprintf(stderr, "coordinator: report for %s failed: %s\n", result.sweep_id().c_str(),
-                   std::string(s.message()).c_str());
+      base::LogError("coordinator", "report failed",
+                     {{"sweep", result.sweep_id()}, {"error", s.message()}});
     }
   }
   return grpc::Status::OK;
@@ -286,8 +306,8 @@ void CoordinatorService::FinishIdleSweeps() {
   for (const SweepRow& row : *sweeps) {
     if (row.state != v1::SWEEP_RUNNING) continue;
     if (absl::Status s = MaybeFinish(row.sweep_id); !s.ok()) {
-      std::fprintf(stderr, "coordinator: report for %s failed: %s\n", row.sweep_id.c_str(),
-                   std::string(s.message()).c_str());
+      base::LogError("coordinator", "report failed",
+                     {{"sweep", row.sweep_id}, {"error", s.message()}});
     }
   }
 }
