@@ -43,5 +43,5 @@ if(TARGET uavfarm_script_aw)
     uavfarm_episode uavfarm_observe uavfarm_scoring uavfarm_script_aw uavfarm_script_proto
     uavfarm_skills uavfarm_oracle uavfarm_datasets uavfarm_protos gRPC::grpc++ absl::status
     absl::statusor absl::strings absl::str_format absl::synchronization absl::time
-    PRIVATE uavfarm_base_rpc nlohmann_json::nlohmann_json)
+    PRIVATE uavfarm_base_rpc nlohmann_json::nlohmann_json uavfarm_base_log)
 endif()

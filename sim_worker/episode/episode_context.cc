@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <map>
 #include <utility>
+#include <vector>
 
 #include "absl/status/status.h"
 #include "absl/strings/match.h"
@@ -10,6 +11,7 @@
 #include "absl/strings/str_format.h"
 #include "absl/time/clock.h"
 #include "absl/time/time.h"
+#include "base/log.h"
 #include "base/utf8.h"
 #include "sim_worker/episode/flight.h"
 #include "sim_worker/episode/loop_policy.h"
@@ -21,6 +23,25 @@ namespace uavfarm::episode {
 namespace {
 
 constexpr char kNoCodeObservation[] = "No code was found in the reply; nothing was flown.";
+
+// A verbose log event of one step of an iteration, with the ids that find the episode.
+void LogIteration(const v1::EpisodeSpec& spec, const v1::IterationRecord& record,
+                  absl::string_view step, std::vector<base::LogField> fields) {
+  if (!base::LogEnabled(base::LogLevel::kVerbose)) return;
+  fields.insert(fields.begin(), {{"sweep", spec.sweep_id()},
+                                 {"episode", spec.episode_id()},
+                                 {"iteration", record.iteration()}});
+  base::Log(base::LogLevel::kVerbose, "episode", absl::StrCat("iteration ", step),
+            std::move(fields));
+}
+
+void LogExecuted(const v1::EpisodeSpec& spec, const v1::IterationRecord& record) {
+  LogIteration(spec, record, "executed",
+               {{"code", record.extraction_error().empty()},
+                {"completeness", record.completeness()},
+                {"success", record.success()},
+                {"error", record.error()}});
+}
 
 std::string MessageHash(const v1::ChatMessage& m) {
   uint64_t h = 0xcbf29ce484222325ULL;  // FNV-1a 64 over role, NUL, content.
@@ -175,6 +196,9 @@ absl::Status EpisodeContext::Generate(v1::IterationRecord* record, const std::st
   record->set_generator_finish_reason(response->finish_reason());
   record->set_generator_truncated(CutOffAtTokenLimit(response->finish_reason()));
   conversation_.push_back(Message("assistant", response->content()));
+  LogIteration(spec_, *record, "generated",
+               {{"tokens", response->usage().completion_tokens()},
+                {"finish_reason", response->finish_reason()}});
   return absl::OkStatus();
 }
 
@@ -191,6 +215,7 @@ absl::Status EpisodeContext::FlyAndScore(v1::IterationRecord* record, bool obser
     record->set_completeness(none.completeness);
     record->set_success(none.success);
     matches_.emplace_back(record->iteration(), none);
+    LogExecuted(spec_, *record);
     return absl::OkStatus();
   }
   record->set_code(code->code);
@@ -233,6 +258,7 @@ absl::Status EpisodeContext::FlyAndScore(v1::IterationRecord* record, bool obser
   v1::Trace& kept = observe ? loop_trace : score_trace;
   if (!options_.keep_trace_samples) kept.clear_samples();
   *record->mutable_trace() = std::move(kept);
+  LogExecuted(spec_, *record);
   return absl::OkStatus();
 }
 
@@ -282,6 +308,7 @@ absl::Status EpisodeContext::FlyAndScorePublished(const PublishedBehaviour& beha
   if (!observe) kept = std::move(flight->trace);
   if (!options_.keep_trace_samples) kept.clear_samples();
   *record->mutable_trace() = std::move(kept);
+  LogExecuted(spec_, *record);
   return absl::OkStatus();
 }
 
@@ -321,6 +348,8 @@ absl::StatusOr<Verdict> EpisodeContext::Evaluate(v1::IterationRecord* record) {
   record->set_verdict_yes(verdict.yes);
   record->set_feedback(verdict.feedback);
   record->set_verdict_note(verdict.note);
+  LogIteration(spec_, *record, "evaluated",
+               {{"verdict", verdict.yes ? "YES" : "NO"}, {"note", verdict.note}});
   return verdict;
 }
 

@@ -6,7 +6,7 @@ target_sources(uavfarm_worker
   PUBLIC FILE_SET HEADERS BASE_DIRS ${PROJECT_SOURCE_DIR} FILES
     in_flight_window.h pull_loop.h)
 target_link_libraries(uavfarm_worker PUBLIC uavfarm_protos uavfarm_base_proto uavfarm_episode gRPC::grpc++
-  absl::synchronization absl::time)
+  absl::synchronization absl::time PRIVATE uavfarm_base_log)
 
 # The SimWorker.Execute service and the worker binary need the whole closed loop.
 if(TARGET uavfarm_episode_loop)
@@ -20,6 +20,6 @@ if(TARGET uavfarm_episode_loop)
 
   add_executable(uavfarm-worker main.cc)
   uavfarm_target(uavfarm-worker)
-  target_link_libraries(uavfarm-worker PRIVATE uavfarm_worker uavfarm_execute uavfarm_base_rpc uavfarm_version
+  target_link_libraries(uavfarm-worker PRIVATE uavfarm_base_log uavfarm_worker uavfarm_execute uavfarm_base_rpc uavfarm_version
     uavfarm_episode_loop absl::flags absl::flags_parse absl::flags_usage)
 endif()

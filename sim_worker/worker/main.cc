@@ -22,8 +22,10 @@
 #include "absl/flags/parse.h"
 #include "absl/flags/usage.h"
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
 #include "absl/synchronization/notification.h"
 #include "absl/time/time.h"
+#include "base/log.h"
 #include "base/rpc/env_flags.h"
 #include "base/rpc/rpc_security.h"
 #include "base/rpc/rpc_server.h"
@@ -50,7 +52,8 @@ ABSL_FLAG(double, drain_timeout, 0,
           "On SIGTERM, seconds to finish episodes in progress before cancelling them (0 = no "
           "limit; keep below the pod's terminationGracePeriodSeconds)");
 ABSL_FLAG(bool, exit_when_idle, false, "Exit once the coordinator has no work");
-ABSL_FLAG(bool, log_episodes, false, "Log every lease taken and every report sent");
+ABSL_FLAG(bool, log_episodes, false,
+          "Log every lease taken and every report sent at info level (else they are verbose)");
 ABSL_FLAG(std::string, auth_token_file, "",
           "File holding the farm's bearer token (sent to coordinator and gateway)");
 ABSL_FLAG(std::string, auth_token_env, "",
@@ -72,7 +75,7 @@ namespace {
 using uavfarm::rpc::ClientSecurity;
 
 int Fail(const absl::Status& status) {
-  std::fprintf(stderr, "uavfarm-worker: %s\n", std::string(status.message()).c_str());
+  uavfarm::base::LogError("worker", status.message());
   return 1;
 }
 
@@ -101,6 +104,7 @@ int main(int argc, char** argv) {
   if (absl::Status s = uavfarm::rpc::ApplyEnvironmentToFlags(); !s.ok()) return Fail(s);
   uavfarm::SetVersionFlag("uavfarm-worker");
   absl::ParseCommandLine(argc, argv);
+  uavfarm::base::InitLogFromFlags();
   std::string worker_id = absl::GetFlag(FLAGS_worker_id);
   if (worker_id.empty()) {
     char host[256] = "worker";
@@ -188,10 +192,11 @@ int main(int argc, char** argv) {
     finished_alone = true;
     kill(getpid(), SIGTERM);
   });
-  std::fprintf(stderr,
-               "uavfarm-worker %s: up to %d episodes in flight on %d CPU slot(s), coordinator "
-               "%s, gateway %s (%s, %s)%s%s%s%s\n",
-               worker_id.c_str(), max_in_flight, cpu->slots(),
+  uavfarm::base::LogInfo(
+      "worker",
+      absl::StrFormat("up to %d episodes in flight on %d CPU slot(s), coordinator "
+               "%s, gateway %s (%s, %s)%s%s%s%s",
+               max_in_flight, cpu->slots(),
                absl::GetFlag(FLAGS_coordinator).c_str(),
                absl::GetFlag(FLAGS_gateway).c_str(),
                uavfarm::rpc::TlsEnabled(client) ? "tls" : "plaintext",
@@ -199,12 +204,14 @@ int main(int argc, char** argv) {
                server && !absl::GetFlag(FLAGS_listen).empty() ? ", Execute on " : "",
                server && !absl::GetFlag(FLAGS_listen).empty() ? server->address().c_str() : "",
                server && !server->health_address().empty() ? ", health on " : "",
-               server ? server->health_address().c_str() : "");
+               server ? server->health_address().c_str() : ""),
+      {{"worker", worker_id}});
   int received = 0;
   sigwait(&signals, &received);
   if (!finished_alone) {
-    std::fprintf(stderr, "uavfarm-worker %s: signal %d: finishing episodes in progress\n",
-                 worker_id.c_str(), received);
+    uavfarm::base::LogInfo(
+        "worker", absl::StrCat("signal ", received, ": finishing episodes in progress"),
+        {{"worker", worker_id}});
   }
   if (server) server->SetServing(false);
   loop.Stop(/*drain=*/true);
@@ -213,10 +220,12 @@ int main(int argc, char** argv) {
     absl::Notification drained;
     std::thread watchdog([&] {
       if (drained.WaitForNotificationWithTimeout(absl::Seconds(drain_timeout))) return;
-      std::fprintf(stderr,
-                   "uavfarm-worker %s: drain timeout %gs: cancelling episodes in progress "
-                   "(their leases expire and are redone elsewhere)\n",
-                   worker_id.c_str(), drain_timeout);
+      uavfarm::base::LogWarning(
+          "worker",
+          absl::StrFormat("drain timeout %gs: cancelling episodes in progress (their leases "
+                          "expire and are redone elsewhere)",
+                          drain_timeout),
+          {{"worker", worker_id}});
       loop.Stop(/*drain=*/false);
     });
     loop_thread.join();
@@ -227,7 +236,7 @@ int main(int argc, char** argv) {
   }
   if (server) server->Shutdown(2);
   const int reported = loop.episodes_reported();
-  std::fprintf(stderr, "uavfarm-worker %s: stopped after %d episodes\n", worker_id.c_str(),
-               reported);
+  uavfarm::base::LogInfo("worker", absl::StrCat("stopped after ", reported, " episodes"),
+                         {{"worker", worker_id}});
   return 0;
 }

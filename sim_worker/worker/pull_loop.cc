@@ -2,14 +2,15 @@
 
 #include <algorithm>
 #include <chrono>
-#include <cstdio>
 #include <functional>
 #include <optional>
 #include <random>
 
+#include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
 #include "absl/time/clock.h"
 #include "absl/time/time.h"
+#include "base/log.h"
 #include "base/proto_utf8.h"
 #include "grpcpp/channel.h"
 
@@ -130,8 +131,8 @@ void PullLoop::NoteRpc(const char* method, const grpc::Status& status) {
   const char* target =
       options_.coordinator_name.empty() ? "coordinator" : options_.coordinator_name.c_str();
   if (status.ok()) {
-    std::fprintf(stderr, "worker %s: coordinator %s reachable again\n", options_.worker_id.c_str(),
-                 target);
+    base::LogInfo("worker", absl::StrCat("coordinator ", target, " reachable again"),
+                  {{"worker", options_.worker_id}});
     return;
   }
   const char* hint = "";
@@ -140,9 +141,11 @@ void PullLoop::NoteRpc(const char* method, const grpc::Status& status) {
   } else if (status.error_code() == grpc::StatusCode::UNAVAILABLE) {
     hint = " (unreachable, or a TLS mismatch: --tls, --tls_ca); retrying with backoff";
   }
-  std::fprintf(stderr, "worker %s: coordinator %s refused %s: %s: %s%s\n",
-               options_.worker_id.c_str(), target, method,
-               StatusCodeName(status.error_code()), status.error_message().c_str(), hint);
+  base::LogWarning("worker",
+                   absl::StrCat("coordinator ", target, " refused ", method, ": ",
+                                StatusCodeName(status.error_code()), ": ",
+                                status.error_message(), hint),
+                   {{"worker", options_.worker_id}});
 }
 
 void PullLoop::HeartbeatLoop() {
@@ -182,16 +185,23 @@ bool PullLoop::Report(const std::string& lease_id, const v1::EpisodeResult& resu
     grpc::Status s = coordinator_->ReportEpisode(req, &resp, options_.rpc_timeout_s);
     NoteRpc("ReportEpisode", s);
     if (s.ok()) {
-      if (options_.log_episodes) {
-        std::fprintf(stderr, "worker %s: reported episode %s (%s)\n", options_.worker_id.c_str(),
-                     result.episode_id().c_str(), resp.accepted() ? "accepted" : "duplicate");
-      }
+      base::Log(options_.log_episodes ? base::LogLevel::kInfo : base::LogLevel::kVerbose,
+                "worker",
+                result.status() == v1::EPISODE_DONE ? "episode reported" : "episode failed",
+                {{"worker", options_.worker_id},
+                 {"sweep", result.sweep_id()},
+                 {"episode", result.episode_id()},
+                 {"outcome", resp.accepted() ? "accepted" : "duplicate"},
+                 {"reason", result.failure_reason()}});
       return true;
     }
     if (s.error_code() == grpc::StatusCode::INVALID_ARGUMENT ||
         s.error_code() == grpc::StatusCode::NOT_FOUND) {
-      std::fprintf(stderr, "worker %s: report of %s rejected: %s\n", options_.worker_id.c_str(),
-                   result.episode_id().c_str(), s.error_message().c_str());
+      base::LogError("worker", "report rejected",
+                     {{"worker", options_.worker_id},
+                      {"sweep", result.sweep_id()},
+                      {"episode", result.episode_id()},
+                      {"error", s.error_message()}});
       return false;
     }
     // Coordinator unreachable: keep the result and try again; it is never dropped while the
@@ -202,10 +212,12 @@ bool PullLoop::Report(const std::string& lease_id, const v1::EpisodeResult& resu
 }
 
 void PullLoop::RunEpisode(const v1::Lease& lease, std::atomic<bool>* cancel) {
-  if (options_.log_episodes) {
-    std::fprintf(stderr, "worker %s: leased episode %s (lease %s)\n", options_.worker_id.c_str(),
-                 lease.episode().episode_id().c_str(), lease.lease_id().c_str());
-  }
+  base::Log(options_.log_episodes ? base::LogLevel::kInfo : base::LogLevel::kVerbose, "worker",
+            "episode leased",
+            {{"worker", options_.worker_id},
+             {"sweep", lease.episode().sweep_id()},
+             {"episode", lease.episode().episode_id()},
+             {"lease", lease.lease_id()}});
   absl::StatusOr<v1::EpisodeResult> result = absl::CancelledError("episode cancelled");
   {
     episode::CpuSlots::Hold computing(options_.cpu.get());
@@ -225,9 +237,11 @@ void PullLoop::RunEpisode(const v1::Lease& lease, std::atomic<bool>* cancel) {
   // A string that is not UTF-8 (a provider's error text, say) would make the report unparseable
   // on the coordinator, which then answers INTERNAL to every retry of it.
   if (const std::vector<std::string> fields = base::MakeValidUtf8Fields(&report); !fields.empty()) {
-    std::fprintf(stderr, "worker %s: episode %s: invalid UTF-8 in %s replaced with U+FFFD\n",
-                 options_.worker_id.c_str(), report.episode_id().c_str(),
-                 absl::StrJoin(fields, ", ").c_str());
+    base::LogWarning("worker", "invalid UTF-8 in the result replaced with U+FFFD",
+                     {{"worker", options_.worker_id},
+                      {"sweep", report.sweep_id()},
+                      {"episode", report.episode_id()},
+                      {"fields", absl::StrJoin(fields, ",")}});
   }
   // A cancelled run stopped early: its result is partial, so the lease is left to expire and
   // the episode is redone elsewhere.

@@ -58,7 +58,7 @@ struct PullLoopOptions {
   double rpc_timeout_s = 10;      // Deadline of each coordinator RPC.
   bool exit_when_idle = false;    // Return from Run() once no sweep has work (embedded runs).
   std::string coordinator_name;   // Coordinator address, for log lines only.
-  bool log_episodes = false;      // Log each lease taken and each report sent.
+  bool log_episodes = false;      // Leases and reports as info log events, not verbose ones.
   // Bound how many episodes compute at once; null = one slot per core. Share them with the
   // runner's LlmClient (it yields the slot during calls through the thread's Hold).
   std::shared_ptr<episode::CpuSlots> cpu;
