@@ -64,7 +64,7 @@ uavfarm_target(uavfarm_embedded)
 target_sources(uavfarm_embedded
   PUBLIC FILE_SET HEADERS BASE_DIRS ${PROJECT_SOURCE_DIR} FILES
     dry_run.h embedded.h synthetic_plan.h)
-target_link_libraries(uavfarm_embedded PUBLIC uavfarm_coordinator uavfarm_gateway uavfarm_worker
+target_link_libraries(uavfarm_embedded PUBLIC uavfarm_coordinator uavfarm_gateway uavfarm_synthetic uavfarm_worker
   uavfarm_episode_loop)
 
 add_executable(uavfarm
@@ -90,7 +90,7 @@ target_link_libraries(uavfarm PRIVATE
   uavfarm_coordinator uavfarm_embedded uavfarm_viewer uavfarm_datasets uavfarm_generator uavfarm_oracle
   absl::flags absl::flags_parse absl::flags_usage absl::strings absl::str_format)
 
-target_link_libraries(uavfarm PRIVATE uavfarm_episode_loop uavfarm_gateway uavfarm_version)
+target_link_libraries(uavfarm PRIVATE uavfarm_episode_loop uavfarm_gateway uavfarm_synthetic uavfarm_version)
 
 # Prometheus metrics of the coordinator (GET /metrics on --metrics_listen).
 add_library(uavfarm_coordinator_metrics metrics.cc)

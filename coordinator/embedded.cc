@@ -21,6 +21,7 @@
 #include "grpcpp/create_channel.h"
 #include "llm_gateway/limiter.h"
 #include "llm_gateway/log.h"
+#include "llm_gateway/providers/synthetic/synthetic_provider.h"
 #include "llm_gateway/retry.h"
 #include "llm_gateway/server.h"
 #include "sim_worker/episode/closed_loop.h"
@@ -134,6 +135,7 @@ absl::StatusOr<EmbeddedResult> RunEmbedded(const v1::SweepSpec& input,
   // Gateway: the only holder of provider keys, here as threads of this process.
   gateway::GatewayServerOptions gw;
   gw.gateway.config = gateway_config;
+  synthetic::RegisterSyntheticProvider(&gw.gateway.providers);
   if (gw.gateway.config.cache_path().empty()) {
     gw.gateway.config.set_cache_path(absl::StrCat(result.run_dir, "/llm-cache.sqlite"));
   }

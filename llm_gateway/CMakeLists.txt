@@ -1,6 +1,13 @@
 # llm_gateway: the only component that talks to LLM providers (see docs/gateway.md).
 find_package(OpenSSL REQUIRED)
 
+# What a provider is and the registry the gateway creates providers from (by the profile's
+# provider name). Providers of their own library (synthetic) link this, not the gateway.
+add_library(uavfarm_gateway_provider providers/provider.cc)
+uavfarm_target(uavfarm_gateway_provider)
+target_link_libraries(uavfarm_gateway_provider PUBLIC uavfarm_protos nlohmann_json::nlohmann_json
+  absl::status absl::statusor absl::strings absl::synchronization absl::time)
+
 add_library(uavfarm_gateway
   accounting.cc
   auth.cc
@@ -8,6 +15,7 @@ add_library(uavfarm_gateway
   cache_key.cc
   client_connection.cc
   config.cc
+  default_providers.cc
   elastic_task_queue.cc
   gateway.cc
   http_front.cc
@@ -19,19 +27,18 @@ add_library(uavfarm_gateway
   retry.cc
   server.cc
   providers/openai.cc
-  providers/provider.cc
   providers/replay.cc
   providers/sse.cc)
 uavfarm_target(uavfarm_gateway)
 target_link_libraries(uavfarm_gateway
-  PUBLIC uavfarm_protos uavfarm_base_proto uavfarm_base_log absl::status absl::statusor absl::strings absl::str_format
+  PUBLIC uavfarm_gateway_provider uavfarm_protos uavfarm_base_proto uavfarm_base_log absl::status absl::statusor absl::strings absl::str_format
          absl::synchronization absl::time
   PRIVATE CURL::libcurl SQLite::SQLite3 OpenSSL::Crypto PkgConfig::HTTPLIB
           nlohmann_json::nlohmann_json gRPC::grpc++ gRPC::grpc++_reflection absl::cleanup Threads::Threads
-          uavfarm_synthetic uavfarm_base_rpc)
+          uavfarm_base_rpc)
 add_subdirectory(providers/synthetic)
 
 add_executable(uavfarm-gateway main.cc)
 uavfarm_target(uavfarm-gateway)
-target_link_libraries(uavfarm-gateway PRIVATE uavfarm_gateway uavfarm_version absl::flags absl::flags_parse
+target_link_libraries(uavfarm-gateway PRIVATE uavfarm_gateway uavfarm_synthetic uavfarm_version absl::flags absl::flags_parse
                       absl::flags_usage)

@@ -26,6 +26,7 @@
 #include "llm_gateway/accounting.h"
 #include "llm_gateway/cache.h"
 #include "llm_gateway/clock.h"
+#include "llm_gateway/default_providers.h"
 #include "llm_gateway/limiter.h"
 #include "llm_gateway/providers/provider.h"
 #include "uavfarm/v1/gateway_config.pb.h"

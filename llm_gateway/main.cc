@@ -17,6 +17,7 @@
 #include "base/version.h"
 #include "llm_gateway/config.h"
 #include "llm_gateway/log.h"
+#include "llm_gateway/providers/synthetic/synthetic_provider.h"
 #include "llm_gateway/server.h"
 
 ABSL_FLAG(std::string, config, "", "Gateway config (text-format uavfarm.v1.GatewayConfig).");
@@ -130,6 +131,7 @@ int main(int argc, char** argv) {
   if (!token.ok()) return Fail(token.status());
   GatewayServerOptions options;
   options.gateway.config = *std::move(config);
+  uavfarm::synthetic::RegisterSyntheticProvider(&options.gateway.providers);
   options.grpc_address = absl::GetFlag(FLAGS_grpc_address);
   options.health_address = absl::GetFlag(FLAGS_health_address);
   options.bearer_token = *token;

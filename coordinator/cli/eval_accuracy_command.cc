@@ -27,6 +27,7 @@
 #include "grpcpp/security/credentials.h"
 #include "llm_gateway/config.h"
 #include "llm_gateway/log.h"
+#include "llm_gateway/providers/synthetic/synthetic_provider.h"
 #include "llm_gateway/server.h"
 #include "sim_worker/episode/eval_accuracy.h"
 #include "sim_worker/episode/methods.h"
@@ -177,6 +178,7 @@ int RunEvalAccuracy(const Args& args) {
   if (target.empty()) {
     gateway::GatewayServerOptions server;
     server.http_enabled = false;
+    synthetic::RegisterSyntheticProvider(&server.gateway.providers);
     if (!absl::GetFlag(FLAGS_eval_gateway_config).empty()) {
       absl::StatusOr<v1::GatewayConfig> config =
           gateway::LoadGatewayConfig(absl::GetFlag(FLAGS_eval_gateway_config));

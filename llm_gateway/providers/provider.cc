@@ -7,9 +7,6 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
-#include "llm_gateway/providers/openai.h"
-#include "llm_gateway/providers/replay.h"
-#include "llm_gateway/providers/synthetic/synthetic_provider.h"
 
 namespace uavfarm::gateway {
 
@@ -57,26 +54,6 @@ absl::StatusOr<std::unique_ptr<Provider>> ProviderRegistry::Create(
         "'; this gateway has: ", absl::StrJoin(Names(), ", ")));
   }
   return it->second(profile, context);
-}
-
-ProviderRegistry DefaultProviderRegistry() {
-  ProviderRegistry registry;
-  registry.Register("openai", [](const v1::ModelProfile& profile, const ProviderContext& c)
-                                  -> absl::StatusOr<std::unique_ptr<Provider>> {
-    return std::unique_ptr<Provider>(new OpenAiProvider(profile, c.api_key));
-  });
-  registry.Register("replay", [](const v1::ModelProfile&, const ProviderContext&)
-                                  -> absl::StatusOr<std::unique_ptr<Provider>> {
-    return std::unique_ptr<Provider>(new ReplayProvider());
-  });
-  registry.Register("synthetic", [](const v1::ModelProfile& profile, const ProviderContext& c)
-                                     -> absl::StatusOr<std::unique_ptr<Provider>> {
-    absl::StatusOr<std::unique_ptr<synthetic::SyntheticProvider>> p =
-        synthetic::SyntheticProvider::Create(profile, c.clock);
-    if (!p.ok()) return p.status();
-    return std::unique_ptr<Provider>(std::move(*p));
-  });
-  return registry;
 }
 
 std::string RedactSecret(absl::string_view text, absl::string_view secret) {

@@ -1,6 +1,8 @@
 // Provider: one backend that can answer a completion (an OpenAI-compatible HTTP endpoint, the
 // replay cache, the synthetic error model, ...), and the registry that creates providers by
-// the name a profile's `provider` field gives.
+// the name a profile's `provider` field gives. Providers register into a registry; this
+// header names none of them, so a provider depends on it and never the other way round
+// (llm_gateway/default_providers.h fills a registry with the gateway's own).
 //
 // Contract: Attempt() makes exactly one try and classifies the result; the gateway owns
 // retries, backoff, rate limits, budgets, caching and accounting around it, so a provider
@@ -172,9 +174,6 @@ class ProviderRegistry {
  private:
   std::map<std::string, ProviderFactory> factories_;
 };
-
-// A registry with the providers built into the gateway library ("openai", "replay", "synthetic").
-ProviderRegistry DefaultProviderRegistry();
 
 // `text` with every run of at least kMinRedactedRun characters that also occurs in `secret`
 // replaced by "[redacted]" (overlapping or adjacent runs become one marker); a secret shorter

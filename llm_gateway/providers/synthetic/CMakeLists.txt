@@ -25,8 +25,8 @@ add_library(uavfarm_synthetic
   synthetic_provider.cc
   ${CMAKE_CURRENT_BINARY_DIR}/synthetic_defaults.cc)
 uavfarm_target(uavfarm_synthetic)
-# Uses only the inline parts of llm_gateway/providers/provider.h, so it does not link the
-# gateway library (which links this one to register the provider).
+# Implements the provider interface (uavfarm_gateway_provider); the program that assembles a
+# gateway registers it (RegisterSyntheticProvider), so the gateway library does not link it.
 target_link_libraries(uavfarm_synthetic
-  PUBLIC uavfarm_base_proto uavfarm_protos uavfarm_datasets absl::status absl::statusor absl::strings
+  PUBLIC uavfarm_gateway_provider uavfarm_base_proto uavfarm_protos uavfarm_datasets absl::status absl::statusor absl::strings
          absl::str_format absl::synchronization absl::time)

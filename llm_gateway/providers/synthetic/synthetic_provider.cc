@@ -119,6 +119,17 @@ absl::StatusOr<std::unique_ptr<SyntheticProvider>> SyntheticProvider::FromConfig
       new SyntheticProvider(std::move(config), std::move(suites), name, clock));
 }
 
+void RegisterSyntheticProvider(gateway::ProviderRegistry* registry) {
+  registry->Register("synthetic", [](const v1::ModelProfile& profile,
+                                     const gateway::ProviderContext& c)
+                                      -> absl::StatusOr<std::unique_ptr<gateway::Provider>> {
+    absl::StatusOr<std::unique_ptr<SyntheticProvider>> p =
+        SyntheticProvider::Create(profile, c.clock);
+    if (!p.ok()) return p.status();
+    return std::unique_ptr<gateway::Provider>(std::move(*p));
+  });
+}
+
 absl::StatusOr<std::unique_ptr<SyntheticProvider>> SyntheticProvider::Create(
     const v1::ModelProfile& profile, gateway::Clock* clock) {
   absl::string_view path = profile.base_url();

@@ -74,6 +74,11 @@ class SyntheticProvider : public gateway::Provider {
   gateway::Clock* clock_;
 };
 
+// Registers the provider as "synthetic" (profiles with provider: "synthetic"; a base_url of
+// file://PATH names a config, else the compiled-in defaults). Called by whatever assembles a
+// gateway that serves such profiles (the gateway binary, the embedded farm, tests).
+void RegisterSyntheticProvider(gateway::ProviderRegistry* registry);
+
 // The model name reported for a profile: "synthetic-<model>" unless it already starts with
 // "synthetic", "synthetic-<config name>" when the profile names no model.
 std::string SyntheticModelName(const std::string& profile_model, const std::string& config_name);

@@ -4,8 +4,8 @@ if(TARGET uavfarm_episode_loop)
     SOURCES render_test.cc verdict_prompt_test.cc closed_loop_test.cc eval_accuracy_test.cc
             golden_test.cc synthetic_test.cc corpus_flight_test.cc llm_client_test.cc
             hostile_reply_test.cc published_prompts_test.cc scripted_gateway.cc
-    LIBS uavfarm_episode_loop uavfarm_gateway uavfarm_datasets uavfarm_base_proto gRPC::grpc++
-         nlohmann_json::nlohmann_json)
+    LIBS uavfarm_episode_loop uavfarm_gateway uavfarm_synthetic uavfarm_datasets uavfarm_base_proto
+         gRPC::grpc++ nlohmann_json::nlohmann_json)
 endif()
 
 # The published-exact mode against the authors' evaluate.py, run by python3 (skipped without it).

@@ -10,6 +10,7 @@
 #include "gmock/gmock.h"
 #include "grpcpp/create_channel.h"
 #include "gtest/gtest.h"
+#include "llm_gateway/providers/synthetic/synthetic_provider.h"
 #include "llm_gateway/server.h"
 #include "sim_worker/episode/closed_loop.h"
 #include "sim_worker/episode/methods.h"
@@ -22,6 +23,7 @@ std::unique_ptr<gateway::GatewayServer> SyntheticGateway(int generator_max_token
   gateway::GatewayServerOptions options;
   options.http_enabled = false;
   options.gateway.config.set_cache_mode(v1::CACHE_OFF);
+  synthetic::RegisterSyntheticProvider(&options.gateway.providers);
   for (const char* name : {"synth-gen", "synth-eval"}) {
     v1::ModelProfile* p = options.gateway.config.add_profiles();
     p->set_name(name);

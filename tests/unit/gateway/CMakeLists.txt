@@ -20,7 +20,7 @@ uavfarm_test(gateway_stream_test
 # request ids, n, models/{id}, cache control).
 uavfarm_test(gateway_fidelity_test
   SOURCES gateway_fidelity_test.cc
-  LIBS uavfarm_gateway uavfarm_gateway_fake_openai CURL::libcurl nlohmann_json::nlohmann_json
+  LIBS uavfarm_gateway uavfarm_synthetic uavfarm_gateway_fake_openai CURL::libcurl nlohmann_json::nlohmann_json
        SQLite::SQLite3)
 
 # Overload behaviour of the gateway and its HTTP front, against a raw-socket upstream.

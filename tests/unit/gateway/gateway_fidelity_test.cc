@@ -23,6 +23,7 @@
 #include "llm_gateway/cache.h"
 #include "llm_gateway/cache_key.h"
 #include "llm_gateway/log.h"
+#include "llm_gateway/providers/synthetic/synthetic_provider.h"
 #include "llm_gateway/server.h"
 #include "nlohmann/json.hpp"
 #include "tests/unit/gateway/fake_openai_server.h"
@@ -151,6 +152,7 @@ class GatewayFidelityTest : public ::testing::Test {
     GatewayServerOptions o;
     for (const v1::ModelProfile& p : profiles) *o.gateway.config.add_profiles() = p;
     o.gateway.config.set_cache_path(cache_path);
+    synthetic::RegisterSyntheticProvider(&o.gateway.providers);
     o.gateway.providers.Register("textonly", [](const v1::ModelProfile&, const ProviderContext&)
                                      -> absl::StatusOr<std::unique_ptr<Provider>> {
       return std::unique_ptr<Provider>(new TextOnlyProvider);

@@ -21,6 +21,7 @@ using testing::AdvancedSuite;
 
 std::unique_ptr<gateway::Gateway> MakeGateway(const std::string& base_url = "") {
   gateway::GatewayOptions options;
+  RegisterSyntheticProvider(&options.providers);
   v1::ModelProfile* p = options.config.add_profiles();
   p->set_name("synth");
   p->set_provider("synthetic");
