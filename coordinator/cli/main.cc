@@ -4,7 +4,8 @@
 // table below, which lists for every command the flags it reads. Before Abseil parses anything,
 // main scans the command line, finds the command and the flags given, and refuses (exit 2) a flag
 // that does not exist, one the command does not read, or a value the flag cannot hold; it answers
-// `--help` itself. Only then does Abseil parse, which can no longer fail.
+// `--help` itself. Only then does Abseil parse, which can no longer fail. The log's flags
+// (--log_format, --log_level) are common to every command.
 //
 // Exit codes of every command: 0 success, 1 the work failed, 2 usage error.
 #include <algorithm>
@@ -24,6 +25,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
 #include "absl/strings/str_split.h"
+#include "base/log.h"
 #include "base/version.h"
 #include "coordinator/cli/commands.h"
 
@@ -33,6 +35,9 @@ constexpr int kUsageError = 2;
 
 // Flags of every command that talks to a coordinator.
 constexpr char kConnectFlags[] = "coordinator auth_token_file auth_token_env tls tls_ca";
+
+// Flags every command accepts besides its own: how the log (base/log.h) writes to stderr.
+constexpr char kCommonFlags[] = "log_format log_level";
 
 struct Command {
   std::string name;
@@ -186,6 +191,8 @@ std::vector<std::string> FlagsOf(const Command& command) {
   return absl::StrSplit(command.flags, ' ', absl::SkipEmpty());
 }
 
+std::vector<std::string> CommonFlags() { return absl::StrSplit(kCommonFlags, ' '); }
+
 // On stdout when asked for (`uavfarm help`), on stderr after a usage error.
 void PrintUsage(FILE* out) {
   std::fprintf(out, "usage: uavfarm COMMAND [flags] [args]\n\ncommands:\n");
@@ -238,6 +245,17 @@ std::string Wrap(const std::string& text, int indent, int width = 80) {
   return out;
 }
 
+void PrintFlagHelp(const std::vector<std::string>& names, const Command& command) {
+  for (const std::string& name : names) {
+    const absl::CommandLineFlag* flag = absl::FindCommandLineFlag(name);
+    if (flag == nullptr) continue;
+    std::string fallback = flag->DefaultValue();
+    if (flag->IsOfType<std::string>()) fallback = absl::StrCat("\"", fallback, "\"");
+    std::printf("  --%s (%s, default %s)\n%s", name.c_str(), TypeOf(*flag).c_str(),
+                fallback.c_str(), Wrap(HelpOf(*flag, command.name), 6).c_str());
+  }
+}
+
 void PrintCommandHelp(const Command& command) {
   std::printf("usage: uavfarm %s %s%s\n\n", command.name.c_str(), command.synopsis.c_str(),
               command.flags.empty() ? "" : " [flags]");
@@ -245,14 +263,11 @@ void PrintCommandHelp(const Command& command) {
   if (!command.flags.empty()) {
     std::printf("\nflags (--name=value or --name value; dashes or underscores; --noname for a "
                 "bool):\n");
-    for (const std::string& name : FlagsOf(command)) {
-      const absl::CommandLineFlag* flag = absl::FindCommandLineFlag(name);
-      if (flag == nullptr) continue;
-      std::string fallback = flag->DefaultValue();
-      if (flag->IsOfType<std::string>()) fallback = absl::StrCat("\"", fallback, "\"");
-      std::printf("  --%s (%s, default %s)\n%s", name.c_str(), TypeOf(*flag).c_str(),
-                  fallback.c_str(), Wrap(HelpOf(*flag, command.name), 6).c_str());
-    }
+    PrintFlagHelp(FlagsOf(command), command);
+  }
+  if (command.run != nullptr) {
+    std::printf("\ncommon flags (every command; the log on stderr):\n");
+    PrintFlagHelp(CommonFlags(), command);
   }
   std::printf("\nexample:\n  %s\n", command.example.c_str());
   std::printf("\nexit codes: 0 success, 1 the work failed, 2 usage error.\n");
@@ -390,9 +405,11 @@ int main(int argc, char** argv) {
   }
   if (command != nullptr) {
     const std::vector<std::string> accepted = FlagsOf(*command);
+    const std::vector<std::string> common = CommonFlags();
     for (const std::string& given : scan.flags) {
       if (GlobalFlags().count(given)) continue;
       if (std::find(accepted.begin(), accepted.end(), given) != accepted.end()) continue;
+      if (std::find(common.begin(), common.end(), given) != common.end()) continue;
       return UsageError(absl::StrCat(
           "--", given, " is not a flag of '", command->name, "'",
           accepted.empty() ? "; it takes none"
@@ -424,6 +441,7 @@ int main(int argc, char** argv) {
   // Every flag is known, the command's own and well-formed: Abseil's parse cannot fail now
   // (and answers --version and --helpfull itself).
   std::vector<char*> positional = absl::ParseCommandLine(argc, argv);
+  uavfarm::base::InitLogFromFlags();
   if (command == nullptr) {
     PrintUsage(stderr);
     return kUsageError;

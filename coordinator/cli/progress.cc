@@ -11,6 +11,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/time/clock.h"
+#include "base/log.h"
 
 namespace uavfarm::cli {
 namespace {
@@ -101,13 +102,12 @@ int TerminalColumns(FILE* out) {
 void ProgressPrinter::Update(const v1::SweepStatus& status) {
   const std::string line = FormatProgress(status, tty_ ? TerminalColumns(out_) - 1 : 0);
   if (tty_) {
-    std::fprintf(out_, "\r%s\033[K", line.c_str());
-    std::fflush(out_);
+    base::ShowStatusLine(out_, line);  // Log lines written meanwhile clear and redraw it.
     return;
   }
   const double now = absl::ToDoubleSeconds(absl::Now() - absl::UnixEpoch());
   if (now - last_print_ < min_interval_s_ || line == last_line_) return;
-  std::fprintf(out_, "%s\n", line.c_str());
+  base::WriteProgressLine(out_, line);
   last_print_ = now;
   last_line_ = line;
 }
@@ -115,8 +115,11 @@ void ProgressPrinter::Update(const v1::SweepStatus& status) {
 void ProgressPrinter::Finish(const v1::SweepStatus& status) {
   const std::string line = FormatProgress(status, tty_ ? TerminalColumns(out_) - 1 : 0);
   if (!tty_ && line == last_line_) return;  // Already printed as the last update.
-  std::fprintf(out_, tty_ ? "\r%s\033[K\n" : "%s\n", line.c_str());
-  std::fflush(out_);
+  if (tty_) {
+    base::EndStatusLine(out_, line);
+  } else {
+    base::WriteProgressLine(out_, line);
+  }
 }
 
 std::string FormatFailures(const v1::SweepStatus& status) {

@@ -2,7 +2,10 @@
 //
 // On a terminal the line is redrawn in place, fitted to the terminal's width so it never wraps
 // (a wrapped line scrolls on every update); otherwise (CI logs, pipes) a full line is
-// printed at most every `min_interval_s` and at the end, so logs stay readable.
+// printed at most every `min_interval_s` and at the end, so logs stay readable. Both go through
+// the log (base/log.h): a log line written while the bar is drawn clears it and draws it again
+// below, and with --log_format=json a piped progress line on stderr is an info event of
+// component "progress", so stderr stays one JSON object per line.
 #ifndef UAVFARM_COORDINATOR_CLI_PROGRESS_H_
 #define UAVFARM_COORDINATOR_CLI_PROGRESS_H_
 
