@@ -5,6 +5,9 @@ find_package(OpenSSL REQUIRED)
 # provider name). Providers of their own library (synthetic) link this, not the gateway.
 add_library(uavfarm_gateway_provider providers/provider.cc)
 uavfarm_target(uavfarm_gateway_provider)
+target_sources(uavfarm_gateway_provider
+  PUBLIC FILE_SET HEADERS BASE_DIRS ${PROJECT_SOURCE_DIR} FILES
+    clock.h providers/provider.h)
 target_link_libraries(uavfarm_gateway_provider PUBLIC uavfarm_protos nlohmann_json::nlohmann_json
   absl::status absl::statusor absl::strings absl::synchronization absl::time)
 
@@ -30,6 +33,13 @@ add_library(uavfarm_gateway
   providers/replay.cc
   providers/sse.cc)
 uavfarm_target(uavfarm_gateway)
+target_sources(uavfarm_gateway
+  PUBLIC FILE_SET HEADERS BASE_DIRS ${PROJECT_SOURCE_DIR} FILES
+    accounting.h cache.h config.h default_providers.h gateway.h http_front.h limiter.h log.h
+    retry.h server.h
+  PRIVATE FILE_SET internal_headers TYPE HEADERS BASE_DIRS ${PROJECT_SOURCE_DIR} FILES
+    auth.h cache_key.h client_connection.h elastic_task_queue.h http_stream.h provider_error.h
+    providers/openai.h providers/replay.h providers/sse.h request_fields.h)
 target_link_libraries(uavfarm_gateway
   PUBLIC uavfarm_gateway_provider uavfarm_protos uavfarm_base_proto uavfarm_base_log absl::status absl::statusor absl::strings absl::str_format
          absl::synchronization absl::time

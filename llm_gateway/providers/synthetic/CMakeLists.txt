@@ -25,6 +25,12 @@ add_library(uavfarm_synthetic
   synthetic_provider.cc
   ${CMAKE_CURRENT_BINARY_DIR}/synthetic_defaults.cc)
 uavfarm_target(uavfarm_synthetic)
+target_sources(uavfarm_synthetic
+  PUBLIC FILE_SET HEADERS BASE_DIRS ${PROJECT_SOURCE_DIR} FILES
+    synthetic_provider.h
+  PRIVATE FILE_SET internal_headers TYPE HEADERS BASE_DIRS ${PROJECT_SOURCE_DIR} FILES
+    code_writer.h flight_plan.h observation_parser.h seeded_random.h synthetic_config.h
+    synthetic_evaluator.h synthetic_generator.h)
 # Implements the provider interface (uavfarm_gateway_provider); the program that assembles a
 # gateway registers it (RegisterSyntheticProvider), so the gateway library does not link it.
 target_link_libraries(uavfarm_synthetic
