@@ -16,6 +16,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_split.h"
 #include "base/file.h"
+#include "base/log.h"
 #include "datasets/generator/generator.h"
 #include "datasets/suite_io.h"
 #include "scoring/match.h"
@@ -47,10 +48,14 @@ int Validate(const Suite& suite) {
     for (const skills::TaskValidation& v : result.tasks) {
       if (v.passed()) continue;
       ++failed;
-      std::fprintf(stderr, "%s (noise %s): %s completeness %.3f, %d detected for %d expected\n",
-                   v.task_id.c_str(), std::string(noise).c_str(),
-                   v.flight.ok() ? "flew," : std::string(v.flight.message()).c_str(),
-                   v.match.completeness, static_cast<int>(v.detected.size()), v.match.expected);
+      uavfarm::base::LogWarning(
+          "generate-suites", "oracle flight fails",
+          {{"task", v.task_id},
+           {"noise", noise},
+           {"flight", v.flight.ok() ? std::string("flew") : std::string(v.flight.message())},
+           {"completeness", v.match.completeness},
+           {"detected", static_cast<int>(v.detected.size())},
+           {"expected", v.match.expected}});
     }
     const double secs =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -65,6 +70,7 @@ int Validate(const Suite& suite) {
 
 int main(int argc, char** argv) {
   absl::ParseCommandLine(argc, argv);
+  uavfarm::base::InitLogFromFlags();
   const std::string root = absl::GetFlag(FLAGS_root);
   int status = 0;
   for (const gen::SuiteRecipe& recipe : gen::ShippedRecipes()) {
