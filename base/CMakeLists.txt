@@ -1,9 +1,9 @@
 # base: what every component shares, depending on nothing of ours.
-add_library(uavfarm_base utf8.cc file.cc csv.cc secret.cc)
+add_library(uavfarm_base utf8.cc file.cc csv.cc secret.cc angles.cc hash.cc random.cc)
 uavfarm_target(uavfarm_base)
 target_sources(uavfarm_base
   PUBLIC FILE_SET HEADERS BASE_DIRS ${PROJECT_SOURCE_DIR} FILES
-    csv.h file.h secret.h utf8.h)
+    angles.h csv.h file.h hash.h random.h secret.h utf8.h)
 target_link_libraries(uavfarm_base PUBLIC absl::status absl::statusor absl::strings)
 
 # The log every binary writes through (log.h), with its --log_format and --log_level flags.

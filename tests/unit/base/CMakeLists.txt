@@ -10,3 +10,8 @@ uavfarm_test(base_log_test
 uavfarm_test(base_rpc_test
   SOURCES rpc_status_test.cc
   LIBS uavfarm_base_rpc)
+
+# The pure part of base: hashing, seeded random, angles.
+uavfarm_test(base_hash_random_angles_test
+  SOURCES hash_test.cc random_test.cc angles_test.cc
+  LIBS uavfarm_base)
