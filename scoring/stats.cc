@@ -127,13 +127,6 @@ double RegularizedIncompleteBeta(double a, double b, double x, double y) {
   return 1 - front * BetaContinuedFraction(b, a, y) / b;
 }
 
-uint64_t SplitMix64(uint64_t x) {
-  x += 0x9e3779b97f4a7c15ULL;
-  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
-  return x ^ (x >> 31);
-}
-
 }  // namespace
 
 double Mean(absl::Span<const double> values) {
@@ -247,15 +240,6 @@ uint64_t SeededIndexSampler::Next(uint64_t n) {
     r = engine_();
   } while (r >= limit);
   return r % n;
-}
-
-uint64_t DeriveSeed(uint64_t seed, absl::string_view label) {
-  uint64_t hash = 14695981039346656037ULL;  // FNV-1a 64-bit offset basis.
-  for (unsigned char ch : label) {
-    hash ^= ch;
-    hash *= 1099511628211ULL;
-  }
-  return SplitMix64(seed ^ hash);
 }
 
 absl::StatusOr<Interval> BootstrapMeanInterval(absl::Span<const double> values, uint64_t seed,

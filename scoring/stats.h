@@ -19,6 +19,7 @@
 #include "absl/status/statusor.h"
 #include "absl/strings/string_view.h"
 #include "absl/types/span.h"
+#include "base/random.h"
 
 namespace uavfarm {
 namespace scoring {
@@ -66,9 +67,9 @@ class SeededIndexSampler {
   std::mt19937_64 engine_;
 };
 
-// A stable seed for a sub-computation: splitmix64 of (seed XOR FNV-1a-64(label)). Used to
-// give each task its own bootstrap stream while staying reproducible from one sweep seed.
-uint64_t DeriveSeed(uint64_t seed, absl::string_view label);
+// A stable seed for a sub-computation: splitmix64 of (seed XOR FNV-1a-64(label)) (base/random.h).
+// Used to give each task its own bootstrap stream while staying reproducible from one sweep seed.
+using base::DeriveSeed;
 
 // 95% (or options.confidence) bootstrap percentile interval of the mean: options.resamples
 // resamples of values.size() draws with replacement, each resample's mean, then the

@@ -12,7 +12,7 @@ target_sources(uavfarm_generator
     families.h generator.h rng.h
   PRIVATE FILE_SET internal_headers TYPE HEADERS BASE_DIRS ${PROJECT_SOURCE_DIR} FILES
     complexity.h plan.h text.h)
-target_link_libraries(uavfarm_generator PUBLIC uavfarm_protos absl::status
+target_link_libraries(uavfarm_generator PUBLIC uavfarm_base uavfarm_protos absl::status
   absl::statusor absl::strings absl::str_format)
 
 # Regenerates (or checks) the shipped suites and flies every task's ground truth in the

@@ -8,9 +8,9 @@
 #include "absl/status/status.h"
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
-#include "absl/strings/str_format.h"
 #include "absl/time/clock.h"
 #include "absl/time/time.h"
+#include "base/hash.h"
 #include "base/log.h"
 #include "base/utf8.h"
 #include "sim_worker/episode/flight.h"
@@ -44,14 +44,8 @@ void LogExecuted(const v1::EpisodeSpec& spec, const v1::IterationRecord& record)
 }
 
 std::string MessageHash(const v1::ChatMessage& m) {
-  uint64_t h = 0xcbf29ce484222325ULL;  // FNV-1a 64 over role, NUL, content.
-  auto mix = [&h](absl::string_view s) {
-    for (unsigned char c : s) h = (h ^ c) * 0x100000001b3ULL;
-  };
-  mix(m.role());
-  mix(absl::string_view("\0", 1));
-  mix(m.content());
-  return absl::StrFormat("%016x", h);
+  // FNV-1a 64 over role, NUL, content.
+  return base::Fnv1a64Hasher().Update(m.role()).UpdateByte('\0').Update(m.content()).Hex();
 }
 
 v1::ChatMessage Message(const char* role, std::string content) {

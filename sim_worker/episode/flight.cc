@@ -4,30 +4,19 @@
 #include <utility>
 
 #include "absl/strings/str_cat.h"
+#include "base/random.h"
 #include "base/utf8.h"
 #include "sim_worker/observe/segmentation.h"
+#include "sim_worker/oracle/oracle.h"
 #include "sim_worker/script/aw_binding.h"
 #include "sim_worker/script/interpreter.h"
 #include "sim_worker/script/limits_proto.h"
-#include "sim_worker/skills/oracle.h"
 #include "sim_worker/skills/skills.h"
 
 namespace uavfarm::episode {
-namespace {
-
-uint64_t SplitMix(uint64_t x) {
-  x += 0x9e3779b97f4a7c15ULL;
-  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
-  return x ^ (x >> 31);
-}
-
-}  // namespace
 
 uint64_t DeriveSeed(uint64_t seed, absl::string_view label, int64_t index) {
-  uint64_t h = 0xcbf29ce484222325ULL;
-  for (unsigned char c : label) h = (h ^ c) * 0x100000001b3ULL;
-  return SplitMix(SplitMix(seed ^ h) ^ static_cast<uint64_t>(index));
+  return base::SplitMix64(base::DeriveSeed(seed, label) ^ static_cast<uint64_t>(index));
 }
 
 bool NoiseFree(const v1::SimSettings& settings) {

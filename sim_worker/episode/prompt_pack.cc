@@ -10,10 +10,10 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
 #include "absl/strings/str_replace.h"
-#include "absl/strings/str_format.h"
 #include "absl/strings/str_split.h"
 #include "absl/strings/strip.h"
 #include "base/file.h"
+#include "base/hash.h"
 #include "base/utf8.h"
 #include "datasets/clgsce.h"
 #include "sim_worker/episode/embedded_prompts.h"
@@ -603,12 +603,6 @@ std::string TaskLine(const v1::Task& task) {
   return absl::StrCat(task.text(), "\n");
 }
 
-std::string Fnv1a64Hex(absl::string_view text) {
-  uint64_t h = 0xcbf29ce484222325ULL;
-  for (unsigned char c : text) h = (h ^ c) * 0x100000001b3ULL;
-  return absl::StrFormat("%016x", h);
-}
-
 absl::StatusOr<std::string> ReadTextFile(const std::string& path) {
   absl::StatusOr<std::string> text = base::ReadFile(path);
   if (!text.ok()) return absl::NotFoundError(absl::StrCat("cannot read ", path));
@@ -681,7 +675,7 @@ v1::PromptSource Source(std::string use, std::string origin, absl::string_view t
   v1::PromptSource s;
   s.set_use(std::move(use));
   s.set_origin(std::move(origin));
-  s.set_fnv1a64(Fnv1a64Hex(text));
+  s.set_fnv1a64(base::Fnv1a64Hex(text));
   return s;
 }
 

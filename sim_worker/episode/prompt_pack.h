@@ -66,10 +66,6 @@ struct PromptPack {
 // "{task_line}".
 std::string TaskLine(const v1::Task& task);
 
-// FNV-1a 64 of `text`, 16 lower-case hex digits (the hash the journal keeps of every message,
-// there over role, NUL, content).
-std::string Fnv1a64Hex(absl::string_view text);
-
 // The sentences the published main.py sends, parsed from its text: each is the concatenation
 // of string literals and the runner's variables, turned into a template ({feedback} for
 // feedback.replace("NO", ""), {observation}, {evaluator_prompt} for evaluator_sysprompt,

@@ -34,5 +34,5 @@ target_sources(uavfarm_synthetic
 # Implements the provider interface (uavfarm_gateway_provider); the program that assembles a
 # gateway registers it (RegisterSyntheticProvider), so the gateway library does not link it.
 target_link_libraries(uavfarm_synthetic
-  PUBLIC uavfarm_gateway_provider uavfarm_base_proto uavfarm_protos uavfarm_datasets absl::status absl::statusor absl::strings
+  PUBLIC uavfarm_gateway_provider uavfarm_base uavfarm_base_proto uavfarm_protos uavfarm_datasets absl::status absl::statusor absl::strings
          absl::str_format absl::synchronization absl::time)

@@ -2,30 +2,18 @@
 
 #include <cstring>
 
+#include "base/random.h"
+
 namespace uavfarm::synthetic {
-namespace {
-
-uint64_t Mix(uint64_t z) {
-  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
-  z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
-  return z ^ (z >> 31);
-}
-
-}  // namespace
-
-void StableHash::Byte(unsigned char b) {
-  state_ ^= b;
-  state_ *= 1099511628211ull;
-}
 
 StableHash& StableHash::Add(uint64_t value) {
-  for (int i = 0; i < 8; ++i) Byte(static_cast<unsigned char>(value >> (8 * i)));
+  for (int i = 0; i < 8; ++i) fnv_.UpdateByte(static_cast<unsigned char>(value >> (8 * i)));
   return *this;
 }
 
 StableHash& StableHash::Add(absl::string_view bytes) {
   Add(static_cast<uint64_t>(bytes.size()));
-  for (char c : bytes) Byte(static_cast<unsigned char>(c));
+  fnv_.Update(bytes);
   return *this;
 }
 
@@ -36,12 +24,9 @@ StableHash& StableHash::Add(double value) {
   return Add(bits);
 }
 
-uint64_t StableHash::value() const { return Mix(state_); }
+uint64_t StableHash::value() const { return base::SplitMix64Mix(fnv_.value()); }
 
-uint64_t SeededRandom::Next() {
-  state_ += 0x9e3779b97f4a7c15ull;
-  return Mix(state_);
-}
+uint64_t SeededRandom::Next() { return base::SplitMix64Next(&state_); }
 
 double SeededRandom::Uniform() { return static_cast<double>(Next() >> 11) * 0x1.0p-53; }
 

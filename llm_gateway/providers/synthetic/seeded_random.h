@@ -13,10 +13,12 @@
 #include <vector>
 
 #include "absl/strings/string_view.h"
+#include "base/hash.h"
 
 namespace uavfarm::synthetic {
 
-// Accumulates a 64-bit FNV-1a hash; each Add() is length-prefixed so ("ab","c") != ("a","bc").
+// Accumulates a 64-bit FNV-1a hash (base/hash.h); each Add() of bytes is length-prefixed so
+// ("ab","c") != ("a","bc"), numbers are added as their 8 little-endian bytes.
 class StableHash {
  public:
   StableHash& Add(absl::string_view bytes);
@@ -25,11 +27,10 @@ class StableHash {
   uint64_t value() const;  // Finalized (avalanche-mixed) hash.
 
  private:
-  void Byte(unsigned char b);
-  uint64_t state_ = 14695981039346656037ull;
+  base::Fnv1a64Hasher fnv_;
 };
 
-// splitmix64: small, fast, statistically adequate for sampling an error model.
+// splitmix64 (base/random.h): small, fast, statistically adequate for sampling an error model.
 class SeededRandom {
  public:
   explicit SeededRandom(uint64_t seed) : state_(seed) {}

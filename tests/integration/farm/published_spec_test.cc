@@ -13,11 +13,11 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_replace.h"
 #include "absl/strings/str_split.h"
+#include "base/hash.h"
 #include "coordinator/embedded.h"
 #include "coordinator/spec.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
-#include "sim_worker/episode/prompt_pack.h"
 
 namespace uavfarm::coordinator {
 namespace {
@@ -87,7 +87,7 @@ TEST(PublishedSpecTest, RunsOnTheSyntheticLlmAndTheReportNamesThePublishedPrompt
     EXPECT_EQ(row[key]["Source"], dir + "/" + file) << key;
     // Of the text as sent: read as Python's text mode reads it, CRLF as LF.
     EXPECT_EQ(row[key]["FNV-1a 64"],
-              episode::Fnv1a64Hex(absl::StrReplaceAll(Slurp(dir + "/" + file), {{"\r\n", "\n"}})))
+              base::Fnv1a64Hex(absl::StrReplaceAll(Slurp(dir + "/" + file), {{"\r\n", "\n"}})))
         << key;
   };
   // main.py's evaluator prompt for the methods grid, the ablation's for the configurations.

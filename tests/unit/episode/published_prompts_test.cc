@@ -16,6 +16,7 @@
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_replace.h"
+#include "base/hash.h"
 #include "datasets/clgsce.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
@@ -340,17 +341,14 @@ TEST(PublishedPromptsTest, TheEpisodeRecordsEachPublishedFileAndMainPySentenceWi
     ASSERT_TRUE(by_use.count(use)) << use;
     EXPECT_EQ(by_use[use].origin(), kClgsce + "/" + file);
     EXPECT_EQ(by_use[use].fnv1a64(),
-              Fnv1a64Hex(absl::StrReplaceAll(Read(kClgsce + "/" + file), {{"\r\n", "\n"}})));
+              base::Fnv1a64Hex(
+                  absl::StrReplaceAll(Read(kClgsce + "/" + file), {{"\r\n", "\n"}})));
   }
   ASSERT_TRUE(by_use.count("correction message"));
   EXPECT_THAT(by_use["correction message"].origin(),
               ::testing::MatchesRegex(".*/code/main\\.py:[0-9]+"));
   ASSERT_TRUE(by_use.count("evaluator message"));
   EXPECT_THAT(by_use["evaluator message"].origin(), HasSubstr("/code/main.py:"));
-  // FNV-1a 64 itself, against its published test vectors.
-  EXPECT_EQ(Fnv1a64Hex(""), "cbf29ce484222325");
-  EXPECT_EQ(Fnv1a64Hex("a"), "af63dc4c8601ec8c");
-  EXPECT_EQ(Fnv1a64Hex("foobar"), "85944171f73967e8");
 }
 
 // A directory laid out like the published one (its files linked), with `main_py` as its main.py
