@@ -6,6 +6,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/match.h"
 #include "absl/strings/str_format.h"
+#include "base/angles.h"
 #include "coordinator/episode_actions.h"
 #include "coordinator/report.h"
 #include "scoring/match.h"
@@ -14,11 +15,6 @@ namespace uavfarm::coordinator {
 namespace {
 
 scoring::NedPoint At(const v1::State& s) { return {s.x(), s.y(), s.z(), s.yaw()}; }
-
-double Heading(double yaw) {
-  yaw = std::fmod(yaw, 360.0);
-  return yaw < 0 ? yaw + 360 : yaw;
-}
 
 }  // namespace
 
@@ -56,7 +52,7 @@ absl::StatusOr<scoring::FlightPathPlot> EpisodeFlightPlot(const v1::EpisodeSpec&
     m.at = At(d.after);
     m.mismatch = d.expected < 0 && !d.extra;
     m.tooltip = absl::StrCat("action ", m.number, ": ", ActionText(d.transition), ", heading ",
-                             absl::StrFormat("%.0f", Heading(d.after.yaw())));
+                             absl::StrFormat("%.0f", base::WrapDeg360(d.after.yaw())));
     if (d.expected >= 0) {
       absl::StrAppend(&m.tooltip, " matches expected ", d.expected + 1);
     } else if (d.extra) {
@@ -86,7 +82,7 @@ absl::StatusOr<scoring::FlightPathPlot> EpisodeFlightPlot(const v1::EpisodeSpec&
     p.x += gt[k].dx();
     p.y += gt[k].dy();
     p.z += gt[k].dz();
-    p.yaw = Heading(p.yaw + gt[k].dyaw());  // The expected heading: start yaw + turns so far.
+    p.yaw = base::WrapDeg360(p.yaw + gt[k].dyaw());  // The expected heading: start yaw + turns so far.
     truth.points.push_back(p);
     truth.headings.push_back(p);
     scoring::ActionMarker m;

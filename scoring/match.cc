@@ -6,6 +6,7 @@
 #include "absl/status/status.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
+#include "base/angles.h"
 
 namespace uavfarm {
 namespace scoring {
@@ -150,11 +151,8 @@ absl::StatusOr<Preset> ResolveScoring(const v1::ScoringSpec& spec) {
 }
 
 double WrapYawDeg(double deg) {
-  if (!std::isfinite(deg)) return deg;
-  double wrapped = std::fmod(deg, 360.0);  // (-360, 360), sign of deg.
-  if (wrapped <= -180.0) wrapped += 360.0;
-  if (wrapped > 180.0) wrapped -= 360.0;
-  return wrapped;
+  if (!std::isfinite(deg)) return deg;  // Unchanged, as match.h says (base would give NaN).
+  return base::WrapDeg180(deg);
 }
 
 bool IsDetectedAction(const v1::Action& transition, const Preset& preset) {

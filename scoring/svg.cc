@@ -10,6 +10,7 @@
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
 #include "absl/strings/str_split.h"
+#include "base/angles.h"
 
 namespace uavfarm {
 namespace scoring {
@@ -660,8 +661,7 @@ std::vector<std::string> Wrap(absl::string_view text, size_t max_glyphs) {
 }
 
 double NormalYaw(double yaw) {
-  double y = std::fmod(yaw, 360.0);
-  if (y < 0) y += 360;
+  const double y = base::WrapDeg360(yaw);
   return y >= 360 - 0.005 ? 0 : y;
 }
 

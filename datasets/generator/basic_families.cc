@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "absl/strings/str_cat.h"
+#include "base/angles.h"
 #include "datasets/generator/families.h"
 #include "datasets/generator/plan.h"
 #include "datasets/generator/text.h"
@@ -91,7 +92,7 @@ BasicTurn DrawBasicTurn(Rng& rng, int v) {
     static const std::vector<double> kAngles = {45, 60, 90, 120, 135, 150, 180};
     const double angle = rng.Pick(kAngles);
     const bool cw = rng.Coin();
-    t.dyaw = WrapDeg(cw ? angle : -angle);
+    t.dyaw = base::WrapDeg180(cw ? angle : -angle);
     static const char* kVerb[] = {"Turn", "Rotate", "Yaw"};
     t.phrase = angle == 180 ? absl::StrCat(kVerb[v], " 180 degrees")
                             : absl::StrCat(kVerb[v], " ", Num(angle), " degrees ",
@@ -101,7 +102,7 @@ BasicTurn DrawBasicTurn(Rng& rng, int v) {
                                     "south-west", "west", "north-west"};
     const int k = rng.Below(7);  // Heading 45 * (k + 1).
     t.to_heading = true;
-    t.dyaw = WrapDeg(45.0 * (k + 1));
+    t.dyaw = base::WrapDeg180(45.0 * (k + 1));
     static const char* kVerb[] = {"Turn to face", "Rotate until the drone faces",
                                   "Point the nose"};
     t.phrase = absl::StrCat(kVerb[v], " ", v == 2 ? "toward the " : "", kPoints[k]);

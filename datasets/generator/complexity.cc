@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "base/angles.h"
+
 namespace uavfarm::datasets::gen {
 namespace {
 
@@ -10,10 +12,7 @@ constexpr double kEps = 1e-6;
 
 bool Near(double a, double b) { return std::abs(a - b) < kEps; }
 
-bool SameHeading(double a, double b) {
-  double d = std::fmod(std::abs(a - b), 360.0);
-  return d < kEps || 360.0 - d < kEps;
-}
+bool SameHeading(double a, double b) { return std::abs(base::WrapDeg180(a - b)) < kEps; }
 
 struct Point {
   double north, east, down;
@@ -56,7 +55,7 @@ ComplexityFeatures AnalyzeGroundTruth(const google::protobuf::RepeatedPtrField<v
   for (const v1::Action& a : gt) {
     if (std::abs(a.dyaw()) > kEps) {
       f.heading_changes = true;
-      heading = std::fmod(heading + a.dyaw() + 360.0, 360.0);
+      heading = base::WrapDeg360(heading + a.dyaw());
     }
     pos.down += a.dz();
     const bool horizontal = std::abs(a.dx()) > kEps || std::abs(a.dy()) > kEps;

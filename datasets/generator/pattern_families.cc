@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "absl/strings/str_cat.h"
+#include "base/angles.h"
 #include "datasets/generator/families.h"
 #include "datasets/generator/plan.h"
 #include "datasets/generator/text.h"
@@ -206,7 +207,7 @@ HeadingStep DrawStep(Rng& rng, double from, double* to) {
     s.by_angle = true;
     static const std::vector<double> kTurns = {90, -90, 180};
     s.dyaw = rng.Pick(kTurns);
-    *to = std::fmod(from + s.dyaw + 360.0, 360.0);
+    *to = base::WrapDeg360(from + s.dyaw);
   } else {
     do {
       s.face = static_cast<Compass>(rng.Below(4));

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "absl/strings/str_cat.h"
+#include "base/angles.h"
 
 namespace uavfarm::datasets::gen {
 
@@ -18,13 +19,6 @@ void UnitVector(Compass c, double* north, double* east) {
   static constexpr double kEast[] = {0, 1, 0, -1};
   *north = kNorth[static_cast<int>(c)];
   *east = kEast[static_cast<int>(c)];
-}
-
-double WrapDeg(double deg) {
-  double w = std::fmod(deg, 360.0);
-  if (w <= -180.0) w += 360.0;
-  if (w > 180.0) w -= 360.0;
-  return w;
 }
 
 double RoundToGrid(double v) {
@@ -90,12 +84,10 @@ void FlightPlan::Move(double north, double east, double down) {
 }
 
 void FlightPlan::Turn(double dyaw) {
-  dyaw = RoundToGrid(WrapDeg(dyaw));
+  dyaw = RoundToGrid(base::WrapDeg180(dyaw));
   if (dyaw == 0) return;
   actions_.emplace_back().set_dyaw(dyaw);
-  double yaw = std::fmod(state_.yaw() + dyaw, 360.0);
-  if (yaw < 0) yaw += 360.0;
-  state_.set_yaw(RoundToGrid(yaw));
+  state_.set_yaw(RoundToGrid(base::WrapDeg360(state_.yaw() + dyaw)));
 }
 
 void FlightPlan::Face(double heading_deg) { Turn(heading_deg - state_.yaw()); }

@@ -24,9 +24,6 @@ Compass Rotate(Compass c, int quarter_turns_clockwise);
 // Unit world displacement [north, east] of a compass direction.
 void UnitVector(Compass c, double* north, double* east);
 
-// Wraps degrees to (-180, 180]; -180 becomes 180.
-double WrapDeg(double deg);
-
 // Rounds to the 1 cm / 0.01 degree grid the suites are written on, so a file reads back
 // exactly what was generated (and -0 never appears).
 double RoundToGrid(double v);

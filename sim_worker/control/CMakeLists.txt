@@ -7,4 +7,5 @@ target_sources(uavfarm_control
   PUBLIC FILE_SET HEADERS BASE_DIRS ${PROJECT_SOURCE_DIR} FILES
     flight_controller.h trajectory.h)
 target_link_libraries(uavfarm_control
-  PUBLIC uavfarm_physics Eigen3::Eigen absl::status absl::statusor absl::str_format)
+  PUBLIC uavfarm_physics Eigen3::Eigen absl::status absl::statusor absl::str_format
+  PRIVATE uavfarm_base)

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "absl/strings/str_format.h"
+#include "base/angles.h"
 
 namespace uavfarm::control {
 
@@ -125,10 +126,7 @@ PathTrajectory::Sample PathTrajectory::At(double t) const {
 }
 
 double ShortestTurnDeg(double from_deg, double to_deg) {
-  double d = std::fmod(to_deg - from_deg, 360.0);
-  if (d <= -180.0) d += 360.0;
-  if (d > 180.0) d -= 360.0;
-  return d;
+  return base::WrapDeg180(to_deg - from_deg);
 }
 
 YawTrajectory::YawTrajectory(double start_deg, double delta_deg, double max_rate_dps,

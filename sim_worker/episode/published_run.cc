@@ -8,12 +8,13 @@
 
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
+#include "base/angles.h"
 #include "base/utf8.h"
+#include "sim_worker/oracle/oracle.h"
 #include "sim_worker/script/aw_binding.h"
 #include "sim_worker/script/limits_proto.h"
 #include "sim_worker/script/parser.h"
 #include "sim_worker/script/session.h"
-#include "sim_worker/skills/oracle.h"
 #include "sim_worker/skills/skills.h"
 
 namespace uavfarm::episode {
@@ -45,13 +46,6 @@ double FloatMod(double a, double b) {
 // CPython's math.degrees / math.radians.
 double Degrees(double r) { return r * (180.0 / kPi); }
 double Radians(double d) { return d * (kPi / 180.0); }
-
-double AirsimYaw(double yaw) {
-  double y = std::fmod(yaw, 360.0);
-  if (y > 180) y -= 360;
-  if (y <= -180) y += 360;
-  return y;
-}
 
 Value FloatList(const double* v, int n) { return Value::FloatList(std::vector<double>(v, v + n)); }
 Value StateList(const v1::State& s) {
@@ -663,7 +657,7 @@ absl::StatusOr<PublishedFlight> FlyPublished(absl::string_view code, const v1::T
   StateFn state = [d, start]() {
     const v1::Trace& t = d->trace();
     v1::State s = t.calls_size() > 0 ? t.calls(t.calls_size() - 1).after() : start;
-    s.set_yaw(AirsimYaw(s.yaw()));
+    s.set_yaw(base::WrapDeg180(s.yaw()));  // As the AirSim wrapper reports it.
     return s;
   };
   const script::Limits script_limits = script::LimitsFromProto(limits);

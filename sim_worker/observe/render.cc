@@ -8,6 +8,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/synchronization/mutex.h"
+#include "base/angles.h"
 #include "sim_worker/observe/segmentation.h"
 
 namespace uavfarm::observe {
@@ -19,14 +20,6 @@ constexpr double kPi = 3.14159265358979323846;
 long long PyMod(long long a, long long b) {
   long long r = a % b;
   return (r != 0 && ((r < 0) != (b < 0))) ? r + b : r;
-}
-
-// Heading as the AirSim wrapper reports it, in (-180, 180].
-double SignedYaw(double yaw) {
-  double y = std::fmod(yaw, 360.0);
-  if (y > 180) y -= 360;
-  if (y <= -180) y += 360;
-  return y;
 }
 
 // A turn rounded to 15 degrees and mapped to (-180, 180], as the published code does.
@@ -90,7 +83,7 @@ std::string PublishedAction(const v1::DetectedAction& a, bool body_frame) {
   const double z = a.transition().dz();
   const long long xr = PyRound(x), yr = PyRound(y), zr = PyRound(z);
   const long long yaw_round = PyRound(a.transition().dyaw() / 15) * 15;
-  const double current_yaw = SignedYaw(a.after().yaw());
+  const double current_yaw = base::WrapDeg180(a.after().yaw());  // As the wrapper reports it.
   const long long current_yaw_round = PyRound(current_yaw / 15) * 15;
   const double theta = -current_yaw * kPi / 180;
   const double xb = x * std::cos(theta) - y * std::sin(theta);
@@ -203,8 +196,7 @@ std::string Coordinate(double v) {
 }
 
 std::string PaperHeading(double yaw) {
-  double y = std::fmod(yaw, 360.0);
-  if (y < 0) y += 360;
+  const double y = base::WrapDeg360(yaw);
   static const char* const kNames[] = {"North", "East", "South", "West"};
   for (int i = 0; i < 5; ++i) {
     if (std::abs(y - 90.0 * i) <= 7.5) return kNames[i % 4];

@@ -4,6 +4,8 @@
 #include <cmath>
 
 #include "absl/strings/str_format.h"
+#include "base/angles.h"
+#include "base/hash.h"
 #include "sim_worker/observe/segmentation.h"
 #include "sim_worker/physics/noise.h"
 #include "sim_worker/physics/world.h"
@@ -26,9 +28,7 @@ v1::State TaskStart(const v1::Task& task) {
 }
 
 uint64_t TaskSeed(uint64_t seed, const std::string& task_id) {
-  uint64_t h = 0xcbf29ce484222325ULL;  // FNV-1a of the id, then mixed with the seed.
-  for (unsigned char c : task_id) h = (h ^ c) * 0x100000001b3ULL;
-  return physics::DeriveSeed(seed, h);
+  return physics::DeriveSeed(seed, base::Fnv1a64(task_id));
 }
 
 absl::StatusOr<v1::Trace> FlyGroundTruth(const v1::Task& task, const v1::SimSettings& settings) {
@@ -61,7 +61,7 @@ absl::StatusOr<v1::Trace> FlyGroundTruth(const v1::Task& task, const v1::SimSett
       position = {position[0] + a.dx(), position[1] + a.dy(), position[2] + a.dz()};
       s = d.FlyTo(position);
     } else if (turns) {
-      yaw = physics::WrapDeg360(yaw + a.dyaw());
+      yaw = base::WrapDeg360(yaw + a.dyaw());
       s = d.SetYaw(yaw);
     }
     if (!s.ok()) {

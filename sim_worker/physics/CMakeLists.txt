@@ -10,4 +10,5 @@ target_sources(uavfarm_physics
     noise.h vehicle_profile.h world.h)
 target_link_libraries(uavfarm_physics
   PUBLIC uavfarm_protos uavfarm_bullet Eigen3::Eigen absl::status absl::statusor absl::strings
-         absl::str_format)
+         absl::str_format
+  PRIVATE uavfarm_base)

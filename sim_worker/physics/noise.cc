@@ -3,25 +3,13 @@
 #include <cmath>
 
 #include "absl/strings/str_format.h"
+#include "base/angles.h"
+#include "base/random.h"
 
 namespace uavfarm::physics {
 namespace {
 
-uint64_t SplitMix64(uint64_t& x) {
-  uint64_t z = (x += 0x9e3779b97f4a7c15ULL);
-  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-  return z ^ (z >> 31);
-}
-
 uint64_t Rotl(uint64_t x, int k) { return (x << k) | (x >> (64 - k)); }
-
-double WrapDeg360(double deg) {
-  double w = std::fmod(deg, 360.0);
-  if (w < 0) w += 360.0;
-  if (w >= 360.0) w -= 360.0;
-  return w;
-}
 
 }  // namespace
 
@@ -33,7 +21,7 @@ absl::StatusOr<NoiseProfile> FindNoiseProfile(absl::string_view name) {
 }
 
 Rng::Rng(uint64_t seed) {
-  for (uint64_t& word : s_) word = SplitMix64(seed);
+  for (uint64_t& word : s_) word = base::SplitMix64Next(&seed);
 }
 
 uint64_t Rng::Next() {
@@ -63,8 +51,7 @@ double Rng::Gaussian() {
 }
 
 uint64_t DeriveSeed(uint64_t seed, uint64_t stream) {
-  uint64_t x = seed ^ (0xd1b54a32d192ed03ULL * (stream + 1));
-  return SplitMix64(x);
+  return base::SplitMix64(seed ^ (0xd1b54a32d192ed03ULL * (stream + 1)));
 }
 
 SensorNoise::SensorNoise(NoiseProfile profile, uint64_t seed)
@@ -76,7 +63,7 @@ v1::State SensorNoise::Observe(const v1::State& truth) {
   s.set_x(truth.x() + profile_.horizontal_sigma_m * rng_.Gaussian());
   s.set_y(truth.y() + profile_.horizontal_sigma_m * rng_.Gaussian());
   s.set_z(truth.z() + profile_.vertical_sigma_m * rng_.Gaussian());
-  s.set_yaw(WrapDeg360(truth.yaw() + profile_.yaw_sigma_deg * rng_.Gaussian()));
+  s.set_yaw(base::WrapDeg360(truth.yaw() + profile_.yaw_sigma_deg * rng_.Gaussian()));
   return s;
 }
 

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "absl/strings/str_format.h"
+#include "base/angles.h"
 #include "btBulletDynamicsCommon.h"
 
 namespace uavfarm::physics {
@@ -24,18 +25,11 @@ Eigen::Vector3d ToEigen(const btVector3& v) { return Eigen::Vector3d(v.x(), v.y(
 
 }  // namespace
 
-double WrapDeg360(double deg) {
-  double w = std::fmod(deg, 360.0);
-  if (w < 0) w += 360.0;
-  if (w >= 360.0) w -= 360.0;
-  return w;
-}
-
 double YawDegrees(const Eigen::Quaterniond& q) {
   // Z-Y-X (yaw-pitch-roll) Euler yaw about NED +z (down): clockwise seen from above.
   const double yaw = std::atan2(2.0 * (q.w() * q.z() + q.x() * q.y()),
                                 1.0 - 2.0 * (q.y() * q.y() + q.z() * q.z()));
-  return WrapDeg360(yaw * 180.0 / M_PI);
+  return base::WrapDeg360(yaw * 180.0 / M_PI);
 }
 
 // Bullet's default pools hold 4096 contact manifolds and 4096 collision algorithms (a few MB,

@@ -46,8 +46,6 @@ struct WorldOptions {
 
 // Heading in degrees [0, 360), clockwise from north, of a body->NED orientation.
 double YawDegrees(const Eigen::Quaterniond& orientation);
-// Wraps any angle in degrees to [0, 360).
-double WrapDeg360(double deg);
 
 class World {
  public:

@@ -6,6 +6,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
+#include "base/angles.h"
 
 namespace uavfarm::synthetic {
 namespace {
@@ -27,9 +28,7 @@ std::string Offset(const std::string& base, double v) {
 
 const char* Compass(double heading) {
   static const char* kNames[] = {"north", "east", "south", "west"};
-  double h = std::fmod(heading, 360.0);
-  if (h < 0) h += 360;
-  const double q = h / 90.0;
+  const double q = base::WrapDeg360(heading) / 90.0;
   const double r = std::round(q);
   if (std::abs(q - r) > 1e-3) return nullptr;
   return kNames[static_cast<int>(r) % 4];

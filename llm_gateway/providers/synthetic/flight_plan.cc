@@ -9,6 +9,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
 #include "absl/strings/str_split.h"
+#include "base/angles.h"
 
 namespace uavfarm::synthetic {
 namespace {
@@ -37,11 +38,10 @@ constexpr OperatorInfo kOperators[] = {
     {ErrorOperator::kUnknownMethod, "unknown_method"},
 };
 
+// [0, 360), a heading less than 1e-9 short of 360 read as north (0).
 double Wrap360(double deg) {
-  double w = std::fmod(deg, 360.0);
-  if (w < 0) w += 360.0;
-  if (w >= 360.0 - 1e-9) w = 0;
-  return w;
+  const double w = base::WrapDeg360(deg);
+  return w >= 360.0 - 1e-9 ? 0 : w;
 }
 
 double Clean(double v) {

@@ -9,6 +9,7 @@
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/strip.h"
+#include "base/angles.h"
 
 namespace uavfarm::synthetic {
 namespace {
@@ -69,16 +70,10 @@ bool IsInteger(const Tok& t) {
          t.s[0] != '+';
 }
 
-double Wrap360(double deg) {
-  double w = std::fmod(deg, 360.0);
-  if (w < 0) w += 360.0;
-  return w;
-}
-double Wrap180(double deg) {
-  double w = Wrap360(deg);
-  if (w > 180.0) w -= 360.0;
-  return w;
-}
+double Wrap360(double deg) { return base::WrapDeg360(deg); }
+// Through [0, 360) first, as this parser always has: a negative angle comes out rounded to
+// 360's grid (2^-44), so the actions it reads stay bit-identical to earlier versions.
+double Wrap180(double deg) { return base::WrapDeg180(base::WrapDeg360(deg)); }
 
 std::optional<double> HeadingWord(const std::string& w) {
   static const std::map<std::string, double>* kHeadings = new std::map<std::string, double>{

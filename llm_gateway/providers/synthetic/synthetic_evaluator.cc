@@ -8,17 +8,15 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
+#include "base/angles.h"
 #include "llm_gateway/providers/synthetic/synthetic_config.h"
 
 namespace uavfarm::synthetic {
 namespace {
 
-double Wrap180(double deg) {
-  double w = std::fmod(deg, 360.0);
-  if (w < 0) w += 360.0;
-  if (w > 180.0) w -= 360.0;
-  return w;
-}
+// Through [0, 360) first, as this evaluator always has: a negative angle comes out rounded to
+// 360's grid (2^-44), so its judgements stay bit-identical to earlier versions.
+double Wrap180(double deg) { return base::WrapDeg180(base::WrapDeg360(deg)); }
 
 std::string Num(double v) {
   const double r = std::round(v);
