@@ -367,6 +367,26 @@ bool Drone::Settled(const Eigen::Vector3d& target, double yaw_deg) const {
          std::abs(s.angular_velocity_rps.z()) < kSettleYawRateDps * kDegToRad;
 }
 
+absl::Status Drone::DoLand(absl::string_view what) {
+  HoldHere();
+  descend_speed_mps_ = kLandFastMps;
+  const double height = world_->GroundRestZ() - world_->state().position_m.z();
+  const int hold_steps = static_cast<int>(std::lround(kLandedHoldS / world_->step_s()));
+  int still_steps = 0;
+  const absl::Status s = Advance(what, std::max(0.0, height) / kLandSlowMps + 20.0, [&] {
+    // Resting on something (a roof, a box) while the reference sinks on: down as well.
+    const bool blocked = hold_position_.z() - world_->state().position_m.z() > 0.5;
+    const bool down = (world_->touching_ground() || blocked) &&
+                      world_->state().velocity_mps.norm() < kLandedSpeedMps;
+    still_steps = down ? still_steps + 1 : 0;
+    return still_steps >= hold_steps;
+  });
+  descend_speed_mps_ = 0;
+  hold_position_ = world_->state().position_m;
+  if (s.ok()) armed_ = false;
+  return s;
+}
+
 void Drone::HoldHere() {
   path_.reset();
   velocity_command_.reset();
@@ -460,23 +480,7 @@ absl::Status Drone::Land() {
       armed_ = false;
       return absl::OkStatus();
     }
-    HoldHere();
-    descend_speed_mps_ = kLandFastMps;
-    const double height = world_->GroundRestZ() - world_->state().position_m.z();
-    const int hold_steps = static_cast<int>(std::lround(kLandedHoldS / world_->step_s()));
-    int still_steps = 0;
-    const absl::Status s =
-        Advance("land", std::max(0.0, height) / kLandSlowMps + 20.0, [&] {
-          const bool blocked = hold_position_.z() - world_->state().position_m.z() > 0.5;
-          const bool down = (world_->touching_ground() || blocked) &&
-                            world_->state().velocity_mps.norm() < kLandedSpeedMps;
-          still_steps = down ? still_steps + 1 : 0;
-          return still_steps >= hold_steps;
-        });
-    descend_speed_mps_ = 0;
-    hold_position_ = world_->state().position_m;
-    if (s.ok()) armed_ = false;
-    return s;
+    return DoLand("land");
   });
 }
 
@@ -494,20 +498,7 @@ absl::Status Drone::GoHome() {
         !s.ok()) {
       return s;
     }
-    HoldHere();
-    descend_speed_mps_ = kLandFastMps;
-    const int hold_steps = static_cast<int>(std::lround(kLandedHoldS / world_->step_s()));
-    int still_steps = 0;
-    const absl::Status s = Advance("go_home", -z / kLandSlowMps + 20.0, [&] {
-      const bool down = world_->touching_ground() &&
-                        world_->state().velocity_mps.norm() < kLandedSpeedMps;
-      still_steps = down ? still_steps + 1 : 0;
-      return still_steps >= hold_steps;
-    });
-    descend_speed_mps_ = 0;
-    hold_position_ = world_->state().position_m;
-    if (s.ok()) armed_ = false;
-    return s;
+    return DoLand("go_home");
   });
 }
 

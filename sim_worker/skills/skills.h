@@ -196,6 +196,9 @@ class Drone {
                         double accel_dps2, bool settle);
   absl::Status DoVelocity(absl::string_view what, const Eigen::Vector3d& velocity_ned,
                           double duration_s);
+  // The landing both land() and a ground-start go_home() end with: descends from here on the
+  // landing schedule until down (in contact, or resting on an object) and still, then disarms.
+  absl::Status DoLand(absl::string_view what);
   void HoldHere();
 
   DroneConfig config_;
