@@ -6,7 +6,7 @@ uavfarm_target(uavfarm_base_rpc)
 target_sources(uavfarm_base_rpc
   PUBLIC FILE_SET HEADERS BASE_DIRS ${PROJECT_SOURCE_DIR} FILES
     env_flags.h rpc_security.h rpc_server.h status.h)
-target_link_libraries(uavfarm_base_rpc PUBLIC uavfarm_base gRPC::grpc++ gRPC::grpc++_reflection absl::status
+target_link_libraries(uavfarm_base_rpc PUBLIC uavfarm_base uavfarm_base_log gRPC::grpc++ gRPC::grpc++_reflection absl::status
   absl::statusor absl::strings absl::time absl::flags absl::flags_reflection)
 
 # One gRPC health check of any farm service, for Docker HEALTHCHECK and exec probes.

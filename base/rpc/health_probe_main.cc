@@ -1,6 +1,7 @@
 // `uavfarm-health-probe`: one gRPC health check, for Docker HEALTHCHECK and exec probes.
 // Exit status 0 = SERVING, 1 = anything else (NOT_SERVING, unknown service, unreachable), with
-// one line on stderr saying which. Flags also come from UAVFARM_PROBE_<FLAG>.
+// one line on stderr saying which (the probe's answer, a plain line, not a log event). Flags
+// also come from UAVFARM_PROBE_<FLAG>.
 #include <cstdio>
 #include <string>
 
@@ -8,6 +9,7 @@
 #include "absl/flags/parse.h"
 #include "absl/flags/usage.h"
 #include "absl/time/time.h"
+#include "base/log.h"
 #include "base/rpc/env_flags.h"
 #include "base/rpc/rpc_security.h"
 #include "base/rpc/rpc_server.h"
@@ -26,6 +28,7 @@ int main(int argc, char** argv) {
     return 1;
   }
   absl::ParseCommandLine(argc, argv);
+  uavfarm::base::InitLogFromFlags();
   uavfarm::rpc::ClientSecurity security;
   security.tls = absl::GetFlag(FLAGS_tls);
   security.tls_ca_file = absl::GetFlag(FLAGS_tls_ca);

@@ -1,6 +1,5 @@
 #include "base/rpc/rpc_security.h"
 
-#include <cstdio>
 #include <cstdlib>
 #include <utility>
 #include <vector>
@@ -9,6 +8,7 @@
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "base/file.h"
+#include "base/log.h"
 #include "base/secret.h"
 #include "grpcpp/create_channel.h"
 #include "grpcpp/security/credentials.h"
@@ -172,8 +172,8 @@ grpc::Status CallGuard::Check(const grpc::ServerContext& context, absl::string_v
       problem = "authorization metadata is not 'Bearer <token>'";
     }
   }
-  std::fprintf(stderr, "%s: refused %.*s from %s: %s\n", server_name_.c_str(),
-               static_cast<int>(method.size()), method.data(), context.peer().c_str(), problem);
+  base::LogWarning(server_name_,
+                   absl::StrCat("refused ", method, " from ", context.peer(), ": ", problem));
   return grpc::Status(grpc::StatusCode::UNAUTHENTICATED,
                       absl::StrCat(problem, " (send metadata authorization: Bearer <token>)"));
 }
