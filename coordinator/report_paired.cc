@@ -109,7 +109,7 @@ void AddPairedRow(const ReportCells& cells, Table* t, const std::string& a_label
 
 absl::StatusOr<std::vector<Table>> PairedTables(const ReportCells& cells) {
   const std::vector<std::string>& methods = cells.methods();
-  const int headline_cap = headline_cap;
+  const int headline_cap = cells.headline_cap();
   std::vector<Table> tables;
   for (const std::string& s : cells.suites()) {
     if (methods.size() < 2) break;
