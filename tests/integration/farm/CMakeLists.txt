@@ -69,3 +69,11 @@ if(TARGET uavfarm)
     LIBS absl::strings)
   add_dependencies(cli_usage_test uavfarm)
 endif()
+
+# The log on stderr of `uavfarm` as a real process: JSON lines, per-episode events, no flood.
+if(TARGET uavfarm)
+  uavfarm_test(log_cli_test
+    SOURCES log_cli_test.cc
+    LIBS absl::strings nlohmann_json::nlohmann_json)
+  add_dependencies(log_cli_test uavfarm)
+endif()
