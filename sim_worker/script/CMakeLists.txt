@@ -3,6 +3,9 @@ add_library(uavfarm_script
   errors.cc
   lexer.cc
   parser.cc
+  parser_statements.cc
+  parser_expressions.cc
+  parser_strings.cc
   value.cc
   format.cc
   interpreter.cc
