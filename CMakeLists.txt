@@ -48,8 +48,13 @@ target_compile_definitions(uavfarm_bullet INTERFACE BT_USE_DOUBLE_PRECISION)
 target_link_libraries(uavfarm_bullet INTERFACE
   BulletDynamics-float64 BulletCollision-float64 LinearMath-float64)
 
-# The project's own code compiles without warnings.
+# The project's own code compiles without warnings. CI (scripts/test) makes them errors; a
+# plain build does not, so a newer compiler's new warnings do not stop a user's build.
+option(UAVFARM_WERROR "Treat the project's compiler warnings as errors (on in CI)" OFF)
 set(UAVFARM_WARNINGS -Wall -Wextra)
+if(UAVFARM_WERROR)
+  list(APPEND UAVFARM_WARNINGS -Werror)
+endif()
 function(uavfarm_target name)
   target_compile_options(${name} PRIVATE ${UAVFARM_WARNINGS})
   target_include_directories(${name} PUBLIC ${PROJECT_SOURCE_DIR})
