@@ -201,7 +201,7 @@ class Stmt {
 
 // Runs `body` inside BEGIN IMMEDIATE ... COMMIT, rolling back on error.
 template <typename Body>
-auto InTransaction(StatementCache& cache, Body body) -> decltype(body()) {
+auto InTransaction(StatementCache& cache, Body body) -> decltype(body(cache)) {
   sqlite3* db = cache.db();
   char* err = nullptr;
   if (sqlite3_exec(db, "BEGIN IMMEDIATE", nullptr, nullptr, &err) != SQLITE_OK) {
@@ -210,7 +210,7 @@ auto InTransaction(StatementCache& cache, Body body) -> decltype(body()) {
     sqlite3_free(err);
     return absl::InternalError(absl::StrCat("journal: begin: ", msg));
   }
-  auto result = body();
+  auto result = body(cache);
   if (!result.ok()) {
     sqlite3_exec(db, "ROLLBACK", nullptr, nullptr, nullptr);
     return result;
@@ -394,21 +394,21 @@ absl::Status Journal::CreateSweep(const std::string& sweep_id, const v1::SweepSp
     }
   }
   absl::MutexLock lock(&mu_);
-  return InTransaction(*statements_, [&]() -> absl::Status {
-    Stmt exists(*statements_, "SELECT 1 FROM sweeps WHERE sweep_id=?");
+  return InTransaction(*statements_, [&](StatementCache& statements) -> absl::Status {
+    Stmt exists(statements, "SELECT 1 FROM sweeps WHERE sweep_id=?");
     exists.Bind(1, sweep_id);
     if (exists.Step() == SQLITE_ROW) {
       return absl::AlreadyExistsError(absl::StrCat("sweep ", sweep_id, " exists"));
     }
-    Stmt seq(*statements_, "SELECT COALESCE(MAX(seq), 0) + 1 FROM sweeps");
+    Stmt seq(statements, "SELECT COALESCE(MAX(seq), 0) + 1 FROM sweeps");
     seq.Step();
-    Stmt ins(*statements_,
+    Stmt ins(statements,
              "INSERT INTO sweeps(sweep_id, seq, spec, state, submitted_at) VALUES(?,?,?,?,?)");
     ins.Bind(1, sweep_id).Bind(2, seq.Int(0)).BindBlob(3, spec.SerializeAsString());
     ins.Bind(4, static_cast<int64_t>(v1::SWEEP_RUNNING)).Bind(5, now);
     if (ins.Step() != SQLITE_DONE) return ins.Error("insert sweep");
     for (size_t i = 0; i < episodes.size(); ++i) {
-      Stmt e(*statements_, "INSERT INTO episodes(episode_id, sweep_id, seq, spec, status, priority) "
+      Stmt e(statements, "INSERT INTO episodes(episode_id, sweep_id, seq, spec, status, priority) "
                   "VALUES(?,?,?,?,?,?)");
       e.Bind(1, episodes[i].episode_id()).Bind(2, sweep_id).Bind(3, static_cast<int64_t>(i));
       e.BindBlob(4, episodes[i].SerializeAsString()).Bind(5, static_cast<int64_t>(kPending));
@@ -498,10 +498,10 @@ absl::StatusOr<SweepCounts> Journal::CountsLocked(const std::string& sweep_id) {
 absl::StatusOr<std::vector<LeaseRow>> Journal::Lease(const std::string& worker_id, int max,
                                                      double now, double ttl_s) {
   absl::MutexLock lock(&mu_);
-  return InTransaction(*statements_, [&]() -> absl::StatusOr<std::vector<LeaseRow>> {
+  return InTransaction(*statements_, [&](StatementCache& statements) -> absl::StatusOr<std::vector<LeaseRow>> {
     // Expired leases: the attempt is lost. Re-queue, or fail past the attempt limit.
     {
-      Stmt expired(*statements_,
+      Stmt expired(statements,
                    "SELECT e.episode_id, e.attempts, s.spec FROM episodes e JOIN sweeps s "
                    "USING(sweep_id) WHERE e.status=? AND e.lease_expires < ?");
       expired.Bind(1, static_cast<int64_t>(kRunning)).Bind(2, now);
@@ -512,13 +512,13 @@ absl::StatusOr<std::vector<LeaseRow>> Journal::Lease(const std::string& worker_i
         changes.emplace_back(expired.Text(0), expired.Int(1) >= MaxAttempts(spec));
       }
       for (const auto& [episode_id, give_up] : changes) {
-        Stmt u(*statements_, "UPDATE episodes SET status=?, lease_id=NULL, failure=? WHERE episode_id=?");
+        Stmt u(statements, "UPDATE episodes SET status=?, lease_id=NULL, failure=? WHERE episode_id=?");
         u.Bind(1, static_cast<int64_t>(give_up ? kFailed : kPending));
         u.Bind(2, std::string(give_up ? "lease expired on every attempt" : "lease expired"));
         u.Bind(3, episode_id);
         if (u.Step() != SQLITE_DONE) return u.Error("expire lease");
         if (give_up) {
-          Stmt spec_q(*statements_, "SELECT spec, sweep_id, seq, attempts FROM episodes WHERE episode_id=?");
+          Stmt spec_q(statements, "SELECT spec, sweep_id, seq, attempts FROM episodes WHERE episode_id=?");
           spec_q.Bind(1, episode_id);
           spec_q.Step();
           v1::EpisodeResult failed;
@@ -527,12 +527,12 @@ absl::StatusOr<std::vector<LeaseRow>> Journal::Lease(const std::string& worker_i
           failed.set_status(v1::EPISODE_FAILED);
           failed.set_failure_reason("lease expired on every attempt (worker lost)");
           failed.set_attempts(static_cast<int>(spec_q.Int(3)));
-          Stmt r(*statements_, "INSERT OR IGNORE INTO results(episode_id, sweep_id, seq, result) "
+          Stmt r(statements, "INSERT OR IGNORE INTO results(episode_id, sweep_id, seq, result) "
                       "VALUES(?,?,?,?)");
           r.Bind(1, episode_id).Bind(2, spec_q.Text(1)).Bind(3, spec_q.Int(2));
           r.BindBlob(4, failed.SerializeAsString());
           if (r.Step() != SQLITE_DONE) return r.Error("record failed episode");
-          if (absl::Status s = PutSummary(*statements_, failed, spec_q.Text(1), spec_q.Int(2));
+          if (absl::Status s = PutSummary(statements, failed, spec_q.Text(1), spec_q.Int(2));
               !s.ok()) {
             return s;
           }
@@ -543,7 +543,7 @@ absl::StatusOr<std::vector<LeaseRow>> Journal::Lease(const std::string& worker_i
     std::vector<std::string> sweeps;
     {
       // Per sweep, one index probe: a join from the pending episodes would visit every one.
-      Stmt q(*statements_, "SELECT s.sweep_id FROM sweeps s WHERE s.state=? AND EXISTS("
+      Stmt q(statements, "SELECT s.sweep_id FROM sweeps s WHERE s.state=? AND EXISTS("
                            "SELECT 1 FROM episodes e WHERE e.status=? AND e.sweep_id=s.sweep_id) "
                            "ORDER BY s.seq");
       q.Bind(1, static_cast<int64_t>(v1::SWEEP_RUNNING)).Bind(2, static_cast<int64_t>(kPending));
@@ -551,7 +551,7 @@ absl::StatusOr<std::vector<LeaseRow>> Journal::Lease(const std::string& worker_i
     }
     std::map<std::string, std::vector<std::pair<std::string, std::string>>> queue;
     for (const std::string& sweep : sweeps) {
-      Stmt q(*statements_, "SELECT episode_id, spec FROM episodes WHERE sweep_id=? AND status=? "
+      Stmt q(statements, "SELECT episode_id, spec FROM episodes WHERE sweep_id=? AND status=? "
                   "ORDER BY priority DESC, seq LIMIT ?");
       q.Bind(1, sweep).Bind(2, static_cast<int64_t>(kPending)).Bind(3, static_cast<int64_t>(max));
       while (q.Step() == SQLITE_ROW) queue[sweep].emplace_back(q.Text(0), q.Blob(1));
@@ -569,10 +569,10 @@ absl::StatusOr<std::vector<LeaseRow>> Journal::Lease(const std::string& worker_i
         v1::EpisodeSpec episode;
         if (!episode.ParseFromString(blob)) {
           // Fails this episode alone; the others, of this sweep and every other, go on.
-          if (absl::Status s = FailUnreadableSpec(*statements_, episode_id); !s.ok()) return s;
+          if (absl::Status s = FailUnreadableSpec(statements, episode_id); !s.ok()) return s;
           continue;
         }
-        Stmt u(*statements_, "UPDATE episodes SET status=?, attempts=attempts+1, worker_id=?, "
+        Stmt u(statements, "UPDATE episodes SET status=?, attempts=attempts+1, worker_id=?, "
                     "lease_expires=?, lease_id=episode_id || '-a' || (attempts+1) "
                     "WHERE episode_id=? RETURNING lease_id, attempts");
         u.Bind(1, static_cast<int64_t>(kRunning)).Bind(2, worker_id).Bind(3, now + ttl_s);
@@ -596,15 +596,15 @@ absl::StatusOr<std::vector<std::string>> Journal::Heartbeat(
     const std::string& worker_id, const std::vector<std::string>& lease_ids, double now,
     double ttl_s) {
   absl::MutexLock lock(&mu_);
-  return InTransaction(*statements_, [&]() -> absl::StatusOr<std::vector<std::string>> {
+  return InTransaction(*statements_, [&](StatementCache& statements) -> absl::StatusOr<std::vector<std::string>> {
     std::vector<std::string> lost;
     for (const std::string& lease_id : lease_ids) {
-      Stmt u(*statements_, "UPDATE episodes SET lease_expires=? WHERE lease_id=? AND status=? AND "
+      Stmt u(statements, "UPDATE episodes SET lease_expires=? WHERE lease_id=? AND status=? AND "
                   "worker_id=?");
       u.Bind(1, now + ttl_s).Bind(2, lease_id).Bind(3, static_cast<int64_t>(kRunning));
       u.Bind(4, worker_id);
       if (u.Step() != SQLITE_DONE) return u.Error("heartbeat");
-      if (sqlite3_changes(db_) == 0) lost.push_back(lease_id);
+      if (sqlite3_changes(statements.db()) == 0) lost.push_back(lease_id);
     }
     return lost;
   });
@@ -614,8 +614,8 @@ absl::StatusOr<CommitOutcome> Journal::Commit(const std::string& lease_id,
                                               const v1::EpisodeResult& result, double now) {
   (void)now;
   absl::MutexLock lock(&mu_);
-  return InTransaction(*statements_, [&]() -> absl::StatusOr<CommitOutcome> {
-    Stmt q(*statements_, "SELECT e.sweep_id, e.seq, e.status, e.lease_id, e.attempts, s.spec "
+  return InTransaction(*statements_, [&](StatementCache& statements) -> absl::StatusOr<CommitOutcome> {
+    Stmt q(statements, "SELECT e.sweep_id, e.seq, e.status, e.lease_id, e.attempts, s.spec "
                 "FROM episodes e JOIN sweeps s USING(sweep_id) WHERE e.episode_id=?");
     q.Bind(1, result.episode_id());
     if (q.Step() != SQLITE_ROW) return CommitOutcome::kUnknownLease;
@@ -634,12 +634,12 @@ absl::StatusOr<CommitOutcome> Journal::Commit(const std::string& lease_id,
       // deterministic, so the first result to arrive is the result.
       v1::EpisodeResult stored = Storable(result);
       stored.set_attempts(static_cast<int>(attempts));
-      Stmt r(*statements_, "INSERT INTO results(episode_id, sweep_id, seq, result) VALUES(?,?,?,?)");
+      Stmt r(statements, "INSERT INTO results(episode_id, sweep_id, seq, result) VALUES(?,?,?,?)");
       r.Bind(1, result.episode_id()).Bind(2, sweep_id).Bind(3, seq);
       r.BindBlob(4, stored.SerializeAsString());
       if (r.Step() != SQLITE_DONE) return r.Error("insert result");
-      if (absl::Status s = PutSummary(*statements_, stored, sweep_id, seq); !s.ok()) return s;
-      Stmt u(*statements_, "UPDATE episodes SET status=?, lease_id=NULL WHERE episode_id=?");
+      if (absl::Status s = PutSummary(statements, stored, sweep_id, seq); !s.ok()) return s;
+      Stmt u(statements, "UPDATE episodes SET status=?, lease_id=NULL WHERE episode_id=?");
       u.Bind(1, static_cast<int64_t>(kDone)).Bind(2, result.episode_id());
       if (u.Step() != SQLITE_DONE) return u.Error("close lease");
       return CommitOutcome::kAccepted;
@@ -651,13 +651,13 @@ absl::StatusOr<CommitOutcome> Journal::Commit(const std::string& lease_id,
       v1::EpisodeResult stored = Storable(result);
       stored.set_status(v1::EPISODE_FAILED);
       stored.set_attempts(static_cast<int>(attempts));
-      Stmt r(*statements_, "INSERT INTO results(episode_id, sweep_id, seq, result) VALUES(?,?,?,?)");
+      Stmt r(statements, "INSERT INTO results(episode_id, sweep_id, seq, result) VALUES(?,?,?,?)");
       r.Bind(1, result.episode_id()).Bind(2, sweep_id).Bind(3, seq);
       r.BindBlob(4, stored.SerializeAsString());
       if (r.Step() != SQLITE_DONE) return r.Error("insert failed result");
-      if (absl::Status s = PutSummary(*statements_, stored, sweep_id, seq); !s.ok()) return s;
+      if (absl::Status s = PutSummary(statements, stored, sweep_id, seq); !s.ok()) return s;
     }
-    Stmt u(*statements_, "UPDATE episodes SET status=?, lease_id=NULL, failure=? WHERE episode_id=?");
+    Stmt u(statements, "UPDATE episodes SET status=?, lease_id=NULL, failure=? WHERE episode_id=?");
     u.Bind(1, static_cast<int64_t>(give_up ? kFailed : kPending));
     u.Bind(2, base::ToValidUtf8(result.failure_reason()));
     u.Bind(3, result.episode_id());
@@ -668,8 +668,8 @@ absl::StatusOr<CommitOutcome> Journal::Commit(const std::string& lease_id,
 
 absl::StatusOr<int> Journal::Resume(const std::string& sweep_id) {
   absl::MutexLock lock(&mu_);
-  return InTransaction(*statements_, [&]() -> absl::StatusOr<int> {
-    Stmt state(*statements_, "SELECT state FROM sweeps WHERE sweep_id=?");
+  return InTransaction(*statements_, [&](StatementCache& statements) -> absl::StatusOr<int> {
+    Stmt state(statements, "SELECT state FROM sweeps WHERE sweep_id=?");
     state.Bind(1, sweep_id);
     if (state.Step() != SQLITE_ROW) {
       return absl::NotFoundError(absl::StrCat("unknown sweep id '", sweep_id, "'"));
@@ -680,12 +680,12 @@ absl::StatusOr<int> Journal::Resume(const std::string& sweep_id) {
       return absl::FailedPreconditionError(
           absl::StrCat("sweep ", sweep_id, " is not cancelled; only a cancelled sweep resumes"));
     }
-    Stmt u(*statements_, "UPDATE episodes SET status=? WHERE sweep_id=? AND status=?");
+    Stmt u(statements, "UPDATE episodes SET status=? WHERE sweep_id=? AND status=?");
     u.Bind(1, static_cast<int64_t>(kPending)).Bind(2, sweep_id);
     u.Bind(3, static_cast<int64_t>(kCancelled));
     if (u.Step() != SQLITE_DONE) return u.Error("resume");
-    const int n = sqlite3_changes(db_);
-    Stmt s(*statements_, "UPDATE sweeps SET state=?, finished_at=0 WHERE sweep_id=?");
+    const int n = sqlite3_changes(statements.db());
+    Stmt s(statements, "UPDATE sweeps SET state=?, finished_at=0 WHERE sweep_id=?");
     s.Bind(1, static_cast<int64_t>(v1::SWEEP_RUNNING)).Bind(2, sweep_id);
     if (s.Step() != SQLITE_DONE) return s.Error("resume sweep");
     return n;
@@ -694,30 +694,30 @@ absl::StatusOr<int> Journal::Resume(const std::string& sweep_id) {
 
 absl::StatusOr<int> Journal::ReleaseLeases(const std::string& worker_id) {
   absl::MutexLock lock(&mu_);
-  return InTransaction(*statements_, [&]() -> absl::StatusOr<int> {
-    Stmt u(*statements_, "UPDATE episodes SET status=?, lease_id=NULL, "
+  return InTransaction(*statements_, [&](StatementCache& statements) -> absl::StatusOr<int> {
+    Stmt u(statements, "UPDATE episodes SET status=?, lease_id=NULL, "
                          "attempts=MAX(attempts-1, 0) WHERE status=? AND worker_id=?");
     u.Bind(1, static_cast<int64_t>(kPending)).Bind(2, static_cast<int64_t>(kRunning));
     u.Bind(3, worker_id);
     if (u.Step() != SQLITE_DONE) return u.Error("release leases");
-    return sqlite3_changes(db_);
+    return sqlite3_changes(statements.db());
   });
 }
 
 absl::StatusOr<int> Journal::Cancel(const std::string& sweep_id, double now) {
   absl::MutexLock lock(&mu_);
-  return InTransaction(*statements_, [&]() -> absl::StatusOr<int> {
-    Stmt exists(*statements_, "SELECT state FROM sweeps WHERE sweep_id=?");
+  return InTransaction(*statements_, [&](StatementCache& statements) -> absl::StatusOr<int> {
+    Stmt exists(statements, "SELECT state FROM sweeps WHERE sweep_id=?");
     exists.Bind(1, sweep_id);
     if (exists.Step() != SQLITE_ROW) {
       return absl::NotFoundError(absl::StrCat("unknown sweep id '", sweep_id, "'"));
     }
-    Stmt u(*statements_, "UPDATE episodes SET status=? WHERE sweep_id=? AND status=?");
+    Stmt u(statements, "UPDATE episodes SET status=? WHERE sweep_id=? AND status=?");
     u.Bind(1, static_cast<int64_t>(kCancelled)).Bind(2, sweep_id);
     u.Bind(3, static_cast<int64_t>(kPending));
     if (u.Step() != SQLITE_DONE) return u.Error("cancel");
-    const int n = sqlite3_changes(db_);
-    Stmt s(*statements_, "UPDATE sweeps SET state=?, finished_at=? WHERE sweep_id=? AND state=?");
+    const int n = sqlite3_changes(statements.db());
+    Stmt s(statements, "UPDATE sweeps SET state=?, finished_at=? WHERE sweep_id=? AND state=?");
     s.Bind(1, static_cast<int64_t>(v1::SWEEP_CANCELLED)).Bind(2, now).Bind(3, sweep_id);
     s.Bind(4, static_cast<int64_t>(v1::SWEEP_RUNNING));
     if (s.Step() != SQLITE_DONE) return s.Error("cancel sweep");

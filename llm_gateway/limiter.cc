@@ -49,12 +49,14 @@ void RateLimiter::Prune(absl::Time now) {
   // A released request sent at time t occupies the half-open window [t, t + window).
   // Entries are few (at most rpm plus those in flight), so a scan is cheap.
   auto expired = [&](const Admission& a) { return a.released && a.at + options_.window <= now; };
+  int64_t expired_tokens = 0;
   auto keep = std::remove_if(window_.begin(), window_.end(), [&](const Admission& a) {
     if (!expired(a)) return false;
-    window_tokens_ -= a.tokens;
+    expired_tokens += a.tokens;
     return true;
   });
   window_.erase(keep, window_.end());
+  window_tokens_ -= expired_tokens;
 }
 
 absl::Time RateLimiter::PacedFrom() const {
