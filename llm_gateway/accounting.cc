@@ -100,12 +100,6 @@ void Accounting::Settle(const std::string& sweep, double estimate_usd, double sp
   settled_.SignalAll();
 }
 
-double Accounting::SpentUsd(const std::string& sweep) {
-  absl::MutexLock lock(&mu_);
-  auto it = budgets_.find(sweep);
-  return it == budgets_.end() ? 0 : it->second.spent;
-}
-
 void Accounting::CacheHit(const std::string& profile, const std::string& sweep) {
   absl::MutexLock lock(&mu_);
   v1::ProfileStats& row = Row(profile, sweep);

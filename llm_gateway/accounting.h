@@ -66,8 +66,6 @@ class Accounting {
   // are left for the caller to fill.
   std::vector<v1::ProfileStats> Rows(const std::string& sweep);
 
-  double SpentUsd(const std::string& sweep);
-
  private:
   struct SweepBudget {
     double budget = 0;  // 0 = none.

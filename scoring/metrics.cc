@@ -123,13 +123,6 @@ std::vector<double> Completeness(const std::vector<EpisodeScore>& episodes) {
   return values;
 }
 
-std::vector<bool> Successes(const std::vector<EpisodeScore>& episodes) {
-  std::vector<bool> values;
-  values.reserve(episodes.size());
-  for (const EpisodeScore& e : episodes) values.push_back(e.success);
-  return values;
-}
-
 absl::StatusOr<std::vector<TaskSummary>> SummarizeTasks(const std::vector<EpisodeScore>& episodes,
                                                         const SummaryOptions& options) {
   absl::StatusOr<std::vector<TaskEpisodes>> groups = GroupByTask(episodes);

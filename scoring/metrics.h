@@ -59,7 +59,6 @@ std::vector<std::pair<std::string, std::vector<EpisodeScore>>> GroupBy(
     const std::function<std::string(const EpisodeScore&)>& key);
 
 std::vector<double> Completeness(const std::vector<EpisodeScore>& episodes);
-std::vector<bool> Successes(const std::vector<EpisodeScore>& episodes);
 
 // Options shared by the summaries. Each task's bootstrap uses DeriveSeed(seed, task_id); the
 // overall bootstraps use DeriveSeed(seed, "overall") and DeriveSeed(seed, "overall/tasks").

@@ -131,16 +131,6 @@ const std::vector<SuiteRecipe>& ShippedRecipes() {
   return *k;
 }
 
-absl::StatusOr<SuiteRecipe> FindShippedRecipe(absl::string_view name) {
-  std::vector<std::string> names;
-  for (const SuiteRecipe& r : ShippedRecipes()) {
-    if (r.name == name) return r;
-    names.push_back(r.name);
-  }
-  return absl::NotFoundError(absl::StrCat("no shipped suite '", name, "'; known: ",
-                                          absl::StrJoin(names, ", ")));
-}
-
 std::string ShippedSuitePath(absl::string_view name) {
   return absl::StrCat("datasets/suites/", name, ".textproto");
 }

@@ -39,7 +39,6 @@ absl::StatusOr<v1::Suite> GenerateSuite(const SuiteRecipe& recipe);
 
 // The recipes of the suites shipped in datasets/suites/: "uavfarm-basic", "uavfarm-advanced".
 const std::vector<SuiteRecipe>& ShippedRecipes();
-absl::StatusOr<SuiteRecipe> FindShippedRecipe(absl::string_view name);
 
 // The file a shipped suite lives in, relative to the repository root.
 std::string ShippedSuitePath(absl::string_view name);

@@ -233,7 +233,6 @@ TEST(BudgetJournal, ACallInFlightAtACrashCountsAtItsWorstCase) {
   ASSERT_TRUE(cache.ok()) << cache.status();
   Accounting accounting(0, cache->get());
   ASSERT_TRUE(accounting.LoadJournal().ok());
-  EXPECT_DOUBLE_EQ(accounting.SpentUsd("s"), 0.6);
   absl::Status refused = accounting.Reserve("gen", "s", 1.0, 0.45);
   EXPECT_TRUE(IsBudgetExhausted(refused)) << refused;
   EXPECT_THAT(refused.message(), HasSubstr("spent $0.600000 of its $1.000000 budget"));
