@@ -100,7 +100,7 @@ TEST(LogTest, JsonStaysValidForBytesThatAreNotUtf8) {
   Capture capture(LogLevel::kInfo, LogFormat::kJson);
   LogWarning("gateway", "provider said \xff\xfe", {{"reply", "\xc3"}});
   ASSERT_EQ(capture.lines().size(), 1u);
-  EXPECT_NO_THROW(nlohmann::json::parse(capture.lines()[0]));
+  EXPECT_TRUE(nlohmann::json::accept(capture.lines()[0])) << capture.lines()[0];
 }
 
 TEST(LogTest, TextMessageStaysOneLine) {

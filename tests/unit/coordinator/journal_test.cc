@@ -138,7 +138,7 @@ TEST(JournalTest, LongestEpisodesAreHandedOutFirst) {
   EXPECT_EQ((*l)[0].episode.episode_id(), "s-e1");
   EXPECT_EQ((*l)[1].episode.episode_id(), "s-e2");
   EXPECT_EQ((*l)[2].episode.episode_id(), "s-e0");
-  for (const auto& row : *l) (*j)->Commit(row.lease_id, Done(row), 2);
+  for (const auto& row : *l) ASSERT_TRUE((*j)->Commit(row.lease_id, Done(row), 2).ok());
   auto results = (*j)->Results("s");  // Results keep plan order.
   EXPECT_EQ((*results)[0].episode_id(), "s-e0");
 }
@@ -274,7 +274,7 @@ TEST(JournalTest, UnreadableRowsFailTheirOwnEpisodeOnly) {
   sqlite3_bind_blob(st, 1, bad_spec.data(), static_cast<int>(bad_spec.size()), SQLITE_TRANSIENT);
   ASSERT_EQ(sqlite3_step(st), SQLITE_DONE);
   sqlite3_finalize(st);
-  const std::string bad_result = "\x0A\x05ab";  // Cut short.
+  const std::string bad_result = "\x0A\x05" "ab";  // Cut short.
   sqlite3_prepare_v2(db, "UPDATE results SET result=? WHERE episode_id='s-e0'", -1, &st, nullptr);
   sqlite3_bind_blob(st, 1, bad_result.data(), static_cast<int>(bad_result.size()),
                     SQLITE_TRANSIENT);

@@ -91,7 +91,7 @@ std::string ReadMessage(int fd, std::string* pending) {
   size_t length = 0;
   for (absl::string_view line : absl::StrSplit(buf.substr(0, header_end), "\r\n")) {
     if (absl::StartsWithIgnoreCase(line, "content-length:")) {
-      absl::SimpleAtoi(absl::StripAsciiWhitespace(line.substr(15)), &length);
+      if (!absl::SimpleAtoi(absl::StripAsciiWhitespace(line.substr(15)), &length)) return "";
     }
   }
   while (buf.size() < header_end + 4 + length) {
