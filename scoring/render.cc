@@ -4,6 +4,8 @@
 #include <cmath>
 #include <cstring>
 #include <map>
+#include <utility>
+#include <vector>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
@@ -518,8 +520,39 @@ double FittedWidth(const Table& table, const std::vector<ColumnUnit>& units) {
   return total;
 }
 
-// One tabular of the given units: the row-naming units, then a share of the others.
-void AppendTabular(const Table& table, const std::vector<ColumnUnit>& units, std::string* out) {
+// Estimated height (pt) of the tallest cell of `row` once the columns in `wraps` wrap: a line is
+// 11 pt at \small, and a wrapped cell needs as many lines as its words fill at its width
+// (breaking after / _ and - too, as AppendTabular allows).
+double RowHeightPt(const Row& row, const std::map<size_t, double>& wraps) {
+  constexpr double kLinePt = 11.0;
+  size_t lines = 1;
+  for (const auto& [column, width] : wraps) {
+    size_t n = 1;
+    double used = 0;
+    const std::string& text = FormatCell(row.cells[column]);
+    size_t start = 0;
+    for (size_t i = 0; i <= text.size(); ++i) {
+      if (i < text.size() && !std::strchr(" /_-", text[i])) continue;
+      const size_t end = i < text.size() && text[i] != ' ' ? i + 1 : i;  // Keep the break char.
+      const double word = TextPt(absl::string_view(text).substr(start, end - start));
+      const double gap = used > 0 && start > 0 && text[start - 1] == ' ' ? TextPt(" ") : 0;
+      if (used > 0 && used + gap + word > width) {
+        ++n;
+        used = word;
+      } else {
+        used += gap + word;
+      }
+      start = i + 1;
+    }
+    lines = std::max(lines, n);
+  }
+  return lines * kLinePt;
+}
+
+// One tabular of the given units (the row-naming units, then a share of the others) over rows
+// [first_row, end_row).
+void AppendTabular(const Table& table, const std::vector<ColumnUnit>& units, size_t first_row,
+                   size_t end_row, std::string* out) {
   const std::map<size_t, double> wraps = WrapWidths(table, units);
   std::string spec;
   bool any_group = false;
@@ -552,9 +585,9 @@ void AppendTabular(const Table& table, const std::vector<ColumnUnit>& units, std
     }
   }
   absl::StrAppend(out, "    ", absl::StrJoin(headers, " & "), " \\\\\n    \\midrule\n");
-  for (size_t r = 0; r < table.rows.size(); ++r) {
+  for (size_t r = first_row; r < end_row; ++r) {
     const Row& row = table.rows[r];
-    if (row.rule_before && r > 0) *out += "    \\midrule\n";
+    if (row.rule_before && r > first_row) *out += "    \\midrule\n";
     std::vector<std::string> cells;
     for (const ColumnUnit& u : units) {
       for (size_t c = u.first; c < u.first + u.span; ++c) {
@@ -572,6 +605,62 @@ void AppendTabular(const Table& table, const std::vector<ColumnUnit>& units, std
     absl::StrAppend(out, "    ", absl::StrJoin(cells, " & "), " \\\\\n");
   }
   *out += "    \\bottomrule\n  \\end{tabular}\n";
+}
+
+// The table's rows as runs [first, end) that each fit a float with `caption`, the tallest of
+// `parts`' headers and rows (their text columns wrapped), and, for the last run, the notes.
+// One run when the whole table fits.
+std::vector<std::pair<size_t, size_t>> RowRuns(const Table& table,
+                                               const std::vector<std::vector<ColumnUnit>>& parts,
+                                               const std::string& caption) {
+  constexpr double kTextHeightPt = 550.0;
+  constexpr double kMarginPt = 24.0;  // The estimates' error, and \\midrule between row groups.
+  std::vector<double> heights(table.rows.size(), 0.0);
+  double header = 0;
+  for (const std::vector<ColumnUnit>& part : parts) {
+    const std::map<size_t, double> wraps = WrapWidths(table, part);
+    for (size_t r = 0; r < table.rows.size(); ++r) {
+      heights[r] = std::max(heights[r], RowHeightPt(table.rows[r], wraps));
+    }
+    bool grouped = false;
+    for (const ColumnUnit& u : part) {
+      grouped |= !u.label.empty();
+      for (size_t c = u.first; c < u.first + u.span; ++c) {
+        header = std::max(header, 11.0 * WrapHeader(table.columns[c].header).size() +
+                                      (grouped ? 14.0 : 0.0));
+      }
+    }
+  }
+  // The caption is set at 10 pt (12 pt lines) across the line, 10 pt below the float's top.
+  const double caption_pt = 10.0 + 12.0 * std::ceil(TextPt(caption) * 1.1 / kLineWidthPt);
+  double notes_pt = 0;
+  for (const std::string& note : table.notes) {
+    notes_pt += 4.0 + 10.0 * std::ceil(TextPt(note) * 0.9 / kLineWidthPt);
+  }
+  const double budget = kTextHeightPt - kMarginPt - caption_pt - header - 12.0;  // 12: rules.
+  double total = 0;
+  for (double h : heights) total += h;
+  std::vector<std::pair<size_t, size_t>> runs;
+  if (total <= budget - notes_pt) {
+    runs.emplace_back(0, table.rows.size());
+    return runs;
+  }
+  size_t first = 0;
+  double used = 0;
+  for (size_t r = 0; r < table.rows.size(); ++r) {
+    if (r > first && used + heights[r] > budget) {
+      runs.emplace_back(first, r);
+      first = r;
+      used = 0;
+    }
+    used += heights[r];
+  }
+  // The last run carries the notes: when they do not fit beside its rows, its tail moves on.
+  size_t end = table.rows.size();
+  while (end - first > 1 && used > budget - notes_pt) used -= heights[--end];
+  runs.emplace_back(first, end);
+  if (end < table.rows.size()) runs.emplace_back(end, table.rows.size());
+  return runs;
 }
 
 }  // namespace
@@ -630,24 +719,33 @@ absl::StatusOr<std::string> RenderLatex(const Table& table) {
     for (const auto& part : even) fits = fits && FittedWidth(table, part) <= kLineWidthPt + 0.5;
     if (fits) parts = std::move(even);
   }
-  // Stacked parts taller than a page (about 550 pt; a row is about 11 pt at \\small) go to
-  // floats of their own, captioned "(continued)", since a float cannot break across pages.
+  // A float cannot break across pages (\\textheight is 550 pt), so rows that would make one
+  // taller are split into runs of rows, each part's runs in floats of their own, captioned
+  // "(continued)". A run's budget leaves room for the caption, the header, the rules and, in
+  // the last run, the notes.
+  const std::vector<std::pair<size_t, size_t>> runs = RowRuns(table, parts, caption);
+  // Stacked parts taller than a page (a row is about 11 pt at \\small) go to floats of their
+  // own as well.
   const double part_height = (table.rows.size() + 4) * 11.0;
-  const bool own_floats = parts.size() > 1 && parts.size() * part_height > 450;
-  for (size_t p = 0; p < parts.size(); ++p) {
-    if (p > 0 && own_floats) {
+  const bool own_floats =
+      runs.size() > 1 || (parts.size() > 1 && parts.size() * part_height > 450);
+  const size_t blocks = parts.size() * runs.size();
+  for (size_t b = 0; b < blocks; ++b) {
+    const size_t p = b / runs.size();
+    if (b > 0 && own_floats) {
       out += "\\end{table}\n\n";
       out += head;
       if (captioned) {
         // Not \\caption: that would number it as a table of its own (and \\caption* needs a
         // package).
-        absl::StrAppend(&out, "  {", caption, " (continued, part ", p + 1, " of ", parts.size(),
+        absl::StrAppend(&out, "  {", caption, " (continued, part ", b + 1, " of ", blocks,
                         ")\\par}\\medskip\n");
       }
-    } else if (p > 0) {
+    } else if (b > 0) {
       out += "  \\par\\medskip\n";
     }
-    AppendTabular(table, parts[p], &out);
+    const auto& [first_row, end_row] = runs[b % runs.size()];
+    AppendTabular(table, parts[p], first_row, end_row, &out);
   }
   for (const std::string& note : table.notes) {
     absl::StrAppend(&out, "  \\par\\smallskip{\\footnotesize ", EscapeLatex(note), "}\n");

@@ -16,7 +16,9 @@
 //     LaTeX commands, so pdflatex compiles it unmodified (needs only \usepackage{booktabs}).
 //     It fits the standard article's 345 pt line by design, at \small (9 pt): long headers wrap,
 //     and a table estimated wider is split into parts stacked in the same float, each repeating
-//     the row-naming columns (column groups are never split).
+//     the row-naming columns (column groups are never split). A float never exceeds the page
+//     (550 pt): parts, or runs of rows, that would are floats of their own, headed
+//     "(continued, part k of n)" under the one numbered caption.
 //   - Table::provenance leads the Markdown title and the LaTeX caption (bold), is a first
 //     "Provenance" column on every CSV record and a "provenance" field in JSON.
 // Output is deterministic: the same table gives byte-identical text.

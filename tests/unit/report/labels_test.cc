@@ -275,7 +275,8 @@ LatexRun CompileTables(const std::string& tables, const fs::path& dir) {
   return r;
 }
 
-// "Overfull \hbox (12.3pt too wide)" lines over 1 pt, and every error line ("! ...").
+// "Overfull \hbox (12.3pt too wide)" lines over 1 pt, floats too large for a page, and every
+// error line ("! ...").
 std::vector<std::string> LatexProblems(const std::string& log) {
   std::vector<std::string> problems;
   const std::regex overfull(R"(Overfull \\hbox \(([0-9.]+)pt too wide\))");
@@ -284,6 +285,8 @@ std::vector<std::string> LatexProblems(const std::string& log) {
     std::smatch m;
     if (std::regex_search(l, m, overfull) && std::stod(m[1]) > 1.0) problems.push_back(l);
     if (absl::StartsWith(l, "! ")) problems.push_back(l);
+    // A float taller than the page is pushed to the end of the document.
+    if (absl::StrContains(l, "Float too large for page")) problems.push_back(l);
   }
   return problems;
 }

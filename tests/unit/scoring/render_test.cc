@@ -200,6 +200,56 @@ TEST(RenderTest, AWideLatexTableIsSplitIntoPartsThatRepeatTheRowNames) {
   EXPECT_EQ(tall.find("\\caption"), tall.rfind("\\caption"));
 }
 
+// Rows that would make a float taller than a page (\\textheight 550 pt) are split into runs of
+// rows, each in a float of its own headed as the continuation; every row is printed once, in
+// order, and the notes come after the last run. Wrapped text counts by the lines it needs.
+TEST(RenderTest, ATallLatexTableIsSplitIntoFloatsOfRowsThatFitAPage) {
+  Table table;
+  table.title = "Per task";
+  table.columns = {{"Task", Align::kLeft}, {"Value", Align::kRight}};
+  for (int t = 1; t <= 120; ++t) {
+    table.AddRow({Cell::Text(absl::StrCat("basic/", t)), Cell::Number(t / 1000.0)});
+  }
+  table.notes = {"n = 120 tasks."};
+  const std::string tex = *RenderLatex(table);
+  std::vector<std::string> floats;
+  for (size_t at = tex.find("\\begin{table}"); at != std::string::npos;) {
+    const size_t end = tex.find("\\end{table}", at);
+    floats.push_back(tex.substr(at, end - at));
+    at = tex.find("\\begin{table}", end);
+  }
+  ASSERT_GE(floats.size(), 3u) << tex;
+  size_t next = 1;
+  for (size_t f = 0; f < floats.size(); ++f) {
+    size_t rows = 0;
+    for (size_t at = floats[f].find("basic/"); at != std::string::npos;
+         at = floats[f].find("basic/", at + 1)) {
+      EXPECT_EQ(floats[f].substr(at, floats[f].find(' ', at) - at), absl::StrCat("basic/", next));
+      ++next;
+      ++rows;
+    }
+    EXPECT_LE(rows * 11, 550u - 60) << "float " << f;  // 11 pt a row, room for the head.
+    EXPECT_EQ(floats[f].find("n = 120 tasks.") != std::string::npos, f + 1 == floats.size());
+    if (f > 0) {
+      EXPECT_THAT(floats[f], HasSubstr(absl::StrCat("Per task (continued, part ", f + 1, " of ",
+                                                    floats.size(), ")")));
+    }
+  }
+  EXPECT_EQ(next, 121u);
+  EXPECT_EQ(tex.find("\\caption"), tex.rfind("\\caption"));
+
+  // Ten rows fit, however short; ten rows of a paragraph each do not.
+  Table prose;
+  prose.title = "Prompts";
+  prose.columns = {{"Text", Align::kLeft}, {"Source", Align::kLeft}};
+  std::string paragraph;
+  for (int w = 0; w < 120; ++w) absl::StrAppend(&paragraph, "word", w, " ");
+  for (int r = 0; r < 10; ++r) prose.AddRow({Cell::Text("short"), Cell::Text("short")});
+  EXPECT_EQ(RenderLatex(prose)->find("continued"), std::string::npos);
+  for (auto& row : prose.rows) row.cells[1] = Cell::Text(paragraph);
+  EXPECT_THAT(*RenderLatex(prose), HasSubstr("Prompts (continued, part 2 of"));
+}
+
 TEST(RenderTest, MarkdownEscapesPipesAndFlattensGroups) {
   std::string md = *RenderMarkdown(EdgeTable());
   EXPECT_THAT(md, HasSubstr("| Name | Group \"A\", first / Value |"));
