@@ -153,10 +153,18 @@ function renderTable(table) {
     (table.notes || []).map((n) => el('p', {class: 'muted small'}, n)));
 }
 
+// The synthetic provider's replies test the farm; they are never evidence about a model, and a
+// page that shows them says so first, as every report does.
+function syntheticBanner(what) {
+  return el('p', {class: 'banner', id: 'synthetic-banner'}, 'SYNTHETIC LLM — ', what,
+    ' came from the synthetic provider, a seeded error model that tests the farm: never evidence about a model.');
+}
+
 function runHeader(run) {
   const c = run.counts;
   const finished = c.done + c.failed + c.cancelled;
   return el('div', {},
+    run.report && run.report.synthetic ? syntheticBanner("This run's replies") : null,
     el('h1', {}, run.name || run.sweep_id, ' ', el('span', {class: 'badge ' + run.state}, run.state)),
     el('p', {class: 'muted'}, 'Sweep ', run.sweep_id, ' — ', finished, ' of ', c.total,
        ' episodes finished (', c.done, ' done, ', c.failed, ' failed, ', c.running, ' running, ',
@@ -459,6 +467,7 @@ function renderEpisode(ep, params) {
   const it = ep.iterations.find((x) => x.iteration === chosen) || ep.iterations[ep.iterations.length - 1];
   const link = (k) => '#/episode?' + new URLSearchParams(Object.assign({}, params, {id: ep.key, it: k})).toString();
   const header = el('div', {},
+    ep.synthetic ? syntheticBanner("This episode's replies") : null,
     el('h1', {id: 'episode-key'}, ep.key, ' ', el('span', {class: 'badge ' + ep.status}, ep.status)),
     el('p', {class: 'muted'}, 'id ', ep.episode_id, ' · sweep ', ep.sweep_id, ' · method ', ep.method,
        ' · configuration ', ep.config.name, ep.config.parts.length ? ' (' + ep.config.parts.join(', ') + ')' : '',

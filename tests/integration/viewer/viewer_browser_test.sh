@@ -95,10 +95,13 @@ chrome "$base/#/episode?id=$enc_key" episode
 check_page episode || fail "served episode page"
 grep -q 'id="fig-topdown"' "$work/episode.html" || fail "episode page has no flight figure"
 grep -q 'id="actions"' "$work/episode.html" || fail "episode page has no action table"
+# The smoke run is synthetic: the episode page says so before anything else.
+grep -q 'id="synthetic-banner"[^>]*>SYNTHETIC LLM' "$work/episode.html" || fail "episode page has no synthetic banner"
 
 chrome "$base/" tables
 grep -q 'Success rate and completeness per method' "$work/tables.html" || fail "tables page has no method table"
 grep -q 'href="#/episodes?method=' "$work/tables.html" || fail "table cells do not link to their episodes"
+grep -q 'id="synthetic-banner"' "$work/tables.html" || fail "overview page has no synthetic banner"
 
 chrome "$base/#/episodes?method=clgsce" episodes
 python3 - "$work/episodes.html" <<'PY' || fail "episodes page"
