@@ -1,5 +1,5 @@
 # The simulation worker: physics, control, skills, interpreter, observation, episode loop.
-foreach(part physics control skills script observe episode worker)
+foreach(part physics control skills script observe oracle episode worker tools)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${part}/CMakeLists.txt)
     add_subdirectory(${part})
   endif()

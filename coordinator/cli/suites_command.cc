@@ -17,7 +17,7 @@
 #include "datasets/generator/families.h"
 #include "datasets/generator/generator.h"
 #include "datasets/suite_io.h"
-#include "sim_worker/skills/oracle.h"
+#include "sim_worker/oracle/oracle.h"
 
 ABSL_FLAG(std::string, clgsce, "", "A CLGSCE-layout directory (task_sets/, ground_truth/, ...)");
 ABSL_FLAG(std::string, set, "", "CLGSCE set: basic or advanced (default: both where it applies)");

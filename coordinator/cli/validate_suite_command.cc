@@ -17,7 +17,7 @@
 #include "datasets/clgsce.h"
 #include "datasets/suite_io.h"
 #include "scoring/match.h"
-#include "sim_worker/skills/oracle.h"
+#include "sim_worker/oracle/oracle.h"
 #include "uavfarm/v1/sim.pb.h"
 
 ABSL_DECLARE_FLAG(std::string, clgsce);

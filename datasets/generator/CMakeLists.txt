@@ -14,10 +14,3 @@ target_sources(uavfarm_generator
     complexity.h plan.h text.h)
 target_link_libraries(uavfarm_generator PUBLIC uavfarm_base uavfarm_protos absl::status
   absl::statusor absl::strings absl::str_format)
-
-# Regenerates (or checks) the shipped suites and flies every task's ground truth in the
-# simulator; run through scripts/generate-suites.
-add_executable(uavfarm-generate-suites generate_suites_main.cc)
-uavfarm_target(uavfarm-generate-suites)
-target_link_libraries(uavfarm-generate-suites PRIVATE uavfarm_datasets uavfarm_generator uavfarm_oracle
-  uavfarm_scoring absl::flags absl::flags_parse absl::strings absl::str_format)

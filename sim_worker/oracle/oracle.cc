@@ -1,4 +1,4 @@
-#include "sim_worker/skills/oracle.h"
+#include "sim_worker/oracle/oracle.h"
 
 #include <algorithm>
 #include <cmath>

@@ -10,8 +10,8 @@
 // exactly (so sensor noise never accumulates into the plan). A transition that both moves and
 // turns is an error: one skill cannot fly it. The trace is then segmented with the preset's
 // detection thresholds and matched against the ground truth with the positional (paper) matcher.
-#ifndef UAVFARM_SIM_WORKER_SKILLS_ORACLE_H_
-#define UAVFARM_SIM_WORKER_SKILLS_ORACLE_H_
+#ifndef UAVFARM_SIM_WORKER_ORACLE_ORACLE_H_
+#define UAVFARM_SIM_WORKER_ORACLE_ORACLE_H_
 
 #include <cstdint>
 #include <string>
@@ -85,4 +85,4 @@ SuiteMargins MarginsOf(const SuiteValidation& validation, const scoring::Preset&
 
 }  // namespace uavfarm::skills
 
-#endif  // UAVFARM_SIM_WORKER_SKILLS_ORACLE_H_
+#endif  // UAVFARM_SIM_WORKER_ORACLE_ORACLE_H_

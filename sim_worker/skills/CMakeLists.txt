@@ -9,11 +9,3 @@ target_sources(uavfarm_skills
 target_link_libraries(uavfarm_skills
   PUBLIC uavfarm_physics uavfarm_control uavfarm_protos absl::status absl::statusor
          absl::strings absl::str_format absl::function_ref)
-
-# The oracle validator: flies ground truth through the skills and scores it.
-add_library(uavfarm_oracle
-  oracle.cc)
-uavfarm_target(uavfarm_oracle)
-target_link_libraries(uavfarm_oracle
-  PUBLIC uavfarm_skills uavfarm_observe uavfarm_scoring uavfarm_protos absl::status
-         absl::statusor absl::str_format)

@@ -20,7 +20,7 @@
 #include "datasets/generator/generator.h"
 #include "datasets/suite_io.h"
 #include "scoring/match.h"
-#include "sim_worker/skills/oracle.h"
+#include "sim_worker/oracle/oracle.h"
 
 ABSL_FLAG(std::string, root, ".", "Repository root the suite files live under");
 ABSL_FLAG(std::string, suite, "", "Only this shipped suite (default: all)");

@@ -11,7 +11,7 @@
 #include "benchmark/benchmark.h"
 #include "btBulletDynamicsCommon.h"
 #include "datasets/clgsce.h"
-#include "sim_worker/skills/oracle.h"
+#include "sim_worker/oracle/oracle.h"
 
 namespace {
 

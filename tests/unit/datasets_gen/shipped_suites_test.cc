@@ -11,7 +11,7 @@
 #include "datasets/suite_io.h"
 #include "gtest/gtest.h"
 #include "scoring/match.h"
-#include "sim_worker/skills/oracle.h"
+#include "sim_worker/oracle/oracle.h"
 
 namespace uavfarm::datasets::gen {
 namespace {
