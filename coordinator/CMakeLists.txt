@@ -59,11 +59,11 @@ target_sources(uavfarm_viewer
 target_link_libraries(uavfarm_viewer PUBLIC uavfarm_coordinator
   PRIVATE PkgConfig::HTTPLIB nlohmann_json::nlohmann_json)
 
-add_library(uavfarm_embedded embedded.cc dry_run.cc synthetic_plan.cc cli/progress.cc)
+add_library(uavfarm_embedded embedded.cc dry_run.cc progress.cc synthetic_plan.cc)
 uavfarm_target(uavfarm_embedded)
 target_sources(uavfarm_embedded
   PUBLIC FILE_SET HEADERS BASE_DIRS ${PROJECT_SOURCE_DIR} FILES
-    dry_run.h embedded.h synthetic_plan.h)
+    dry_run.h embedded.h progress.h synthetic_plan.h)
 target_link_libraries(uavfarm_embedded PUBLIC uavfarm_coordinator uavfarm_gateway uavfarm_synthetic uavfarm_worker
   uavfarm_episode_loop)
 

@@ -9,13 +9,13 @@
 #include <vector>
 
 #include "absl/strings/cord.h"
-#include "absl/synchronization/notification.h"
 #include "absl/strings/str_cat.h"
+#include "absl/synchronization/notification.h"
 #include "base/rpc/status.h"
-#include "coordinator/cli/progress.h"
 #include "coordinator/finisher.h"
 #include "coordinator/planner.h"
 #include "coordinator/preflight.h"
+#include "coordinator/progress.h"
 #include "coordinator/run_dir.h"
 #include "coordinator/server.h"
 #include "grpcpp/create_channel.h"
@@ -240,8 +240,8 @@ absl::StatusOr<EmbeddedResult> RunEmbedded(const v1::SweepSpec& input,
     v1::WatchSweepRequest req;
     req.set_sweep_id(result.sweep_id);
     auto stream = stub->WatchSweep(&ctx, req);
-    std::unique_ptr<cli::ProgressPrinter> progress;
-    if (options.progress) progress = std::make_unique<cli::ProgressPrinter>(options.progress);
+    std::unique_ptr<ProgressPrinter> progress;
+    if (options.progress) progress = std::make_unique<ProgressPrinter>(options.progress);
     // An interruption or a storage error ends the watch; the stream's Read is the only place
     // this thread waits. A journal that cannot be written would otherwise leave the workers
     // retrying their reports forever and the run stuck at its last count.

@@ -1,4 +1,4 @@
-#include "coordinator/cli/progress.h"
+#include "coordinator/progress.h"
 
 #include <sys/ioctl.h>
 #include <unistd.h>
@@ -13,7 +13,7 @@
 #include "absl/time/clock.h"
 #include "base/log.h"
 
-namespace uavfarm::cli {
+namespace uavfarm::coordinator {
 namespace {
 
 std::string Compact(int64_t n) {
@@ -140,4 +140,4 @@ std::string FormatFailures(const v1::SweepStatus& status) {
   return out;
 }
 
-}  // namespace uavfarm::cli
+}  // namespace uavfarm::coordinator

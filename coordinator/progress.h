@@ -6,15 +6,15 @@
 // the log (base/log.h): a log line written while the bar is drawn clears it and draws it again
 // below, and with --log_format=json a piped progress line on stderr is an info event of
 // component "progress", so stderr stays one JSON object per line.
-#ifndef UAVFARM_COORDINATOR_CLI_PROGRESS_H_
-#define UAVFARM_COORDINATOR_CLI_PROGRESS_H_
+#ifndef UAVFARM_COORDINATOR_PROGRESS_H_
+#define UAVFARM_COORDINATOR_PROGRESS_H_
 
 #include <cstdio>
 #include <string>
 
 #include "uavfarm/v1/farm.pb.h"
 
-namespace uavfarm::cli {
+namespace uavfarm::coordinator {
 
 // The text of one progress line (no newline): bar, fraction, ETA, then the counts, LLM usage and
 // worker rates. With `max_columns` > 0 the line fits that many columns: the bar shrinks (to 10)
@@ -44,6 +44,6 @@ class ProgressPrinter {
   std::string last_line_;
 };
 
-}  // namespace uavfarm::cli
+}  // namespace uavfarm::coordinator
 
-#endif  // UAVFARM_COORDINATOR_CLI_PROGRESS_H_
+#endif  // UAVFARM_COORDINATOR_PROGRESS_H_

@@ -14,10 +14,10 @@
 #include "base/rpc/rpc_security.h"
 #include "base/rpc/status.h"
 #include "coordinator/cli/commands.h"
-#include "coordinator/cli/progress.h"
 #include "coordinator/cli/run_lookup.h"
 #include "coordinator/dry_run.h"
 #include "coordinator/preflight.h"
+#include "coordinator/progress.h"
 #include "coordinator/report.h"
 #include "coordinator/spec.h"
 #include "grpcpp/create_channel.h"
@@ -132,7 +132,7 @@ int RpcFail(const char* command, const grpc::Status& s) {
 int Watch(v1::Coordinator::Stub* stub, const std::string& sweep_id) {
   v1::WatchSweepRequest req;
   req.set_sweep_id(sweep_id);
-  ProgressPrinter progress(stderr);
+  coordinator::ProgressPrinter progress(stderr);
   v1::SweepStatus status, last;
   bool any = false;
   const absl::Duration patience = absl::Seconds(absl::GetFlag(FLAGS_watch_reconnect_s));
@@ -169,7 +169,7 @@ int Watch(v1::Coordinator::Stub* stub, const std::string& sweep_id) {
     backoff = std::min(backoff * 2, absl::Seconds(5));
   }
   if (any) progress.Finish(last);
-  std::fprintf(stderr, "%s", FormatFailures(last).c_str());
+  std::fprintf(stderr, "%s", coordinator::FormatFailures(last).c_str());
   return last.state() == v1::SWEEP_DONE && last.failed() == 0 ? 0 : 1;
 }
 

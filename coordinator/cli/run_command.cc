@@ -8,9 +8,9 @@
 #include "absl/flags/declare.h"
 #include "absl/flags/flag.h"
 #include "coordinator/cli/commands.h"
-#include "coordinator/cli/progress.h"
 #include "coordinator/dry_run.h"
 #include "coordinator/embedded.h"
+#include "coordinator/progress.h"
 #include "coordinator/spec.h"
 #include "llm_gateway/config.h"
 
@@ -138,7 +138,7 @@ int RunRun(const Args& args) {
               result->status.done(), result->status.failed(), result->run_dir.c_str());
   std::fflush(stdout);
   // A sweep whose episodes failed is not a success, however complete its report looks.
-  std::fprintf(stderr, "%s", FormatFailures(result->status).c_str());
+  std::fprintf(stderr, "%s", coordinator::FormatFailures(result->status).c_str());
   return result->status.state() == v1::SWEEP_DONE && result->status.failed() == 0 ? 0 : 1;
 }
 

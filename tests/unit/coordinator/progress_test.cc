@@ -1,11 +1,11 @@
 // The progress line of `uavfarm run` / `submit` / `watch`: it fits the terminal it is drawn in
 // (a wrapped line scrolls on every redraw), giving up its least important parts first.
-#include "coordinator/cli/progress.h"
+#include "coordinator/progress.h"
 
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 
-namespace uavfarm::cli {
+namespace uavfarm::coordinator {
 namespace {
 
 using ::testing::HasSubstr;
@@ -53,4 +53,4 @@ TEST(ProgressTest, ALineFitsItsTerminalGivingUpTheLeastImportantPartsFirst) {
 }
 
 }  // namespace
-}  // namespace uavfarm::cli
+}  // namespace uavfarm::coordinator
