@@ -19,6 +19,11 @@ add_library(uavfarm_script
   formatting.cc
   objects.cc
   builtins.cc
+  builtins_iteration.cc
+  builtins_numeric.cc
+  builtins_types.cc
+  builtin_classes.cc
+  math_module.cc
   methods.cc
   skill_host.cc
   extract.cc
