@@ -186,11 +186,11 @@ bool PullLoop::Report(const std::string& lease_id, const v1::EpisodeResult& resu
     NoteRpc("ReportEpisode", s);
     if (s.ok()) {
       base::Log(options_.log_episodes ? base::LogLevel::kInfo : base::LogLevel::kVerbose,
-                "worker",
-                result.status() == v1::EPISODE_DONE ? "episode reported" : "episode failed",
+                "worker", "episode reported",
                 {{"worker", options_.worker_id},
                  {"sweep", result.sweep_id()},
                  {"episode", result.episode_id()},
+                 {"status", result.status() == v1::EPISODE_DONE ? "done" : "failed"},
                  {"outcome", resp.accepted() ? "accepted" : "duplicate"},
                  {"reason", result.failure_reason()}});
       return true;

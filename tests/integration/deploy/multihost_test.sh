@@ -140,13 +140,15 @@ first="$("${client[@]}" submit --spec="$work/first.textproto" 2>> "$work/client.
 "${client[@]}" wait --sweep="$first" --timeout=90 2>> "$work/client.log" \
   || fail "first sweep did not complete"
 for w in w1 w2; do
-  grep -q "reported episode" "$work/$w.log" || fail "worker $w ran no episode of the first sweep"
+  grep -q "episode reported" "$work/$w.log" || fail "worker $w ran no episode of the first sweep"
 done
 
 # ---- 2. cut w1 off while it holds a lease -----------------------------------------------------
 held_by_w1() {  # episodes w1 leased and never reported, one per line
-  grep -o "leased episode [^ ]*" "$work/w1.log" | awk '{print $3}' | sort -u > "$work/w1.leased"
-  grep -o "reported episode [^ ]*" "$work/w1.log" | awk '{print $3}' | sort -u > "$work/w1.reported"
+  grep "episode leased" "$work/w1.log" | grep -o " episode=[^ ]*" | cut -d= -f2 | sort -u \
+    > "$work/w1.leased"
+  grep "episode reported" "$work/w1.log" | grep -o " episode=[^ ]*" | cut -d= -f2 | sort -u \
+    > "$work/w1.reported"
   comm -23 "$work/w1.leased" "$work/w1.reported"
 }
 second="$("${client[@]}" submit --spec="$work/second.textproto" 2>> "$work/client.log")"
@@ -158,7 +160,7 @@ echo "cut w1 off holding: $cut_off"
 "${client[@]}" wait --sweep="$second" --timeout=120 2>> "$work/client.log" \
   || fail "second sweep did not complete after w1 was cut off"
 for e in ${cut_off//,/ }; do
-  grep -q "leased episode $e " "$work/w2.log" || fail "w2 never leased cut-off episode $e"
+  grep -q "episode leased .* episode=$e " "$work/w2.log" || fail "w2 never leased cut-off episode $e"
 done
 
 # Stop the coordinator gracefully, then check the journal it closed.
