@@ -33,7 +33,7 @@ target_sources(uavfarm_script
   PUBLIC FILE_SET HEADERS BASE_DIRS ${PROJECT_SOURCE_DIR} FILES
     ast.h errors.h extract.h interpreter.h limits.h parser.h session.h skill_host.h value.h
   PRIVATE FILE_SET internal_headers TYPE HEADERS BASE_DIRS ${PROJECT_SOURCE_DIR} FILES
-    format.h interpreter_internal.h lexer.h parser_internal.h runtime.h)
+    builtins_internal.h format.h interpreter_internal.h lexer.h parser_internal.h runtime.h)
 target_link_libraries(uavfarm_script PUBLIC uavfarm_base
   absl::status absl::statusor absl::strings absl::str_format absl::flat_hash_map
   absl::flat_hash_set absl::hash)
