@@ -52,6 +52,9 @@ bool Evaluator::Format(const Value& v, absl::string_view spec, std::string* out)
   return CheckStringSize(out->size());
 }
 
+// Long (~135 lines) on purpose: one scan of the format that parses each conversion (mapping key,
+// flags, width, precision, type) and consumes its argument; the steps share the scan position
+// and the argument cursor.
 bool Evaluator::PercentFormat(const std::string& fmt, const Value& args, Value* out) {
   std::vector<Value> values;
   const DictObj* mapping = nullptr;
@@ -201,6 +204,8 @@ bool Evaluator::Repr(const Value& v, std::string* out) {
   return ReprDepth(v, out, 0);
 }
 
+// Long (~120 lines) on purpose: one case per value kind, each a few lines, that share the depth
+// bound, the cycle stack (repr_stack_) and the string limit.
 bool Evaluator::ReprDepth(const Value& v, std::string* out, int depth) {
   if (out->size() > limits_.max_string_size) return CheckStringSize(out->size());
   switch (v.kind()) {

@@ -185,6 +185,9 @@ bool Evaluator::FloatOp(script::BinaryOp op, double a, double b, Value* out) {
                                                   BinaryOpSymbol(op), ": 'float' and 'float'"));
 }
 
+// Long (~120 lines) on purpose: one dispatch on the operand kinds (sets, ints, numbers, then
+// str/list/tuple concatenation and repetition, then str % args), whose order decides which case
+// and which TypeError a mixed-type operation gets; split up, that order would be spread out.
 bool Evaluator::BinaryOp(script::BinaryOp op, const Value& a, const Value& b, Value* out,
                          bool in_place) {
   if (a.is_set() && b.is_set() &&

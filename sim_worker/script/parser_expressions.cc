@@ -468,6 +468,9 @@ ExprPtr Parser::ParseComprehension(CompExpr::Type type, ExprPtr element, ExprPtr
   return Finish(std::move(comp));
 }
 
+// Long (~150 lines) on purpose: one case per atom of Python's grammar (numbers, strings, names
+// and keywords, parenthesised forms, list, dict and set displays), in the grammar's order, each
+// a few lines that share the token, its line and the nesting guard.
 ExprPtr Parser::ParseAtom() {
   const Token& t = Peek();
   int line = t.line;

@@ -53,6 +53,9 @@ bool Parser::AddLiteral(absl::string_view raw_text, bool raw, int line, FStringE
 }
 
 // Splits an f-string body into literal text and {expr!conv:spec} fields.
+// Long (~145 lines) on purpose: one left-to-right scan whose position and bracket/quote state
+// the field, conversion and nested-spec steps all advance; split up, they would pass that state
+// back and forth.
 bool Parser::ParseFStringBody(absl::string_view body, bool raw, int body_line, FStringExpr* out) {
   NestingGuard guard(this);
   if (!guard.ok()) {
