@@ -143,7 +143,7 @@ class FunctionObj : public Object {
 // Length of a str in code points.
 int64_t StrLength(const std::string& s);
 
-// ---- builtins.cc ----
+// ---- builtins (builtins.cc, builtin_classes.cc, math_module.cc, methods.cc) ----
 // The builtin namespace (immortal values, shared by all runs).
 const absl::flat_hash_map<std::string, Value>& Builtins();
 // The `math` module (immortal).
