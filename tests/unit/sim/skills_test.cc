@@ -201,6 +201,28 @@ TEST(DroneTest, GoHomeAndResetReturnToTheStart) {
   EXPECT_NEAR(d->TrueState().yaw(), 0, 1e-9);
 }
 
+// A ground start's home is on the ground: go_home flies over it and lands there as land() does.
+TEST(DroneTest, GoHomeFromAGroundStartLandsAtHomeLikeLand) {
+  auto home = Make(/*airborne=*/false);
+  ASSERT_TRUE(home->Takeoff().ok());
+  ASSERT_TRUE(home->FlyTo({6, -4, -5}).ok());
+  ASSERT_TRUE(home->GoHome().ok());
+  EXPECT_NEAR(home->TrueState().x(), 0, 0.1);
+  EXPECT_NEAR(home->TrueState().y(), 0, 0.1);
+  EXPECT_NEAR(home->TrueState().z(), home->world().GroundRestZ(), 0.02);
+  EXPECT_EQ(home->LandStatus().value(), 0);
+
+  // land() from the same height over home comes to rest where go_home did.
+  auto land = Make(/*airborne=*/false);
+  ASSERT_TRUE(land->Takeoff().ok());
+  ASSERT_TRUE(land->FlyTo({0, 0, -5}).ok());
+  ASSERT_TRUE(land->Land().ok());
+  EXPECT_EQ(land->LandStatus().value(), 0);
+  const v1::SkillCall& went = home->trace().calls(home->trace().calls_size() - 1);
+  const v1::SkillCall& landed = land->trace().calls(land->trace().calls_size() - 1);
+  EXPECT_NEAR(went.after().z(), landed.after().z(), 0.02);
+}
+
 TEST(DroneTest, CollisionsAreReportedAndSkillsNeverHang) {
   // A wide tower between the start and the target: the vehicle runs into it.
   auto d = Make(true, {}, {Cylinder("tower", 5, 0, 1.5, 40)});
