@@ -398,16 +398,18 @@ absl::StatusOr<v1::CompleteResponse> Gateway::CallProvider(Profile& profile,
     if (config.attempt_timeout_s() > 0) {
       attempt_deadline = std::min(deadline, started + absl::Seconds(config.attempt_timeout_s()));
     }
-    ProviderCall call{request, params, config, key, attempt_deadline, attempt, stream, cancelled};
     // The transport's own re-sends are admitted like requests: charged, or not sent.
     int resends_charged = 0;
+    std::function<bool()> may_resend;
     if (metered) {
-      call.may_resend = [&profile, &permit, &resends_charged] {
+      may_resend = [&profile, &permit, &resends_charged] {
         if (!profile.limiter->ChargeResend(permit)) return false;
         ++resends_charged;
         return true;
       };
     }
+    const ProviderCall call{request, params, config, key, attempt_deadline,
+                            attempt, stream, cancelled, may_resend};
     AttemptOutcome outcome = profile.provider->Attempt(call);
     if (outcome.ok() && !outcome.reply.usage_reported) {
       // A stream without usage: the tokens are unknown, so the call keeps its reservation

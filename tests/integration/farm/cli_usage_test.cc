@@ -179,7 +179,7 @@ TEST(CliUsageTest, TheIssuesExampleSuitesShowJsonIsRefused) {
 
 TEST(CliUsageTest, FlagThatDoesNotExistIsAUsageError) {
   for (const CommandCase& c : Cases()) {
-    for (const std::string& spelling : {"--no_such_flag", "--no-such-flag=3", "-no_such_flag"}) {
+    for (const char* spelling : {"--no_such_flag", "--no-such-flag=3", "-no_such_flag"}) {
       const std::vector<std::string> args = {c.name, spelling};
       const Outcome o = Uavfarm(args);
       EXPECT_EQ(o.exit_code, 2) << Describe(args) << "\n" << o.err;

@@ -153,10 +153,10 @@ TEST(OpenAiRequestBodyTest, AStreamedCallAsksForAStreamWithUsage) {
   v1::ModelProfile profile;
   profile.set_model("m");
   const std::string key = "k";
-  ProviderCall plain{request, params, profile, key, absl::InfiniteFuture(), 1};
+  ProviderCall plain{request, params, profile, key, absl::InfiniteFuture(), 1, nullptr, {}, {}};
   EXPECT_FALSE(json::parse(OpenAiRequestBody(plain)).contains("stream"));
   const StreamSink sink = [](const StreamChunk&) { return true; };
-  ProviderCall streamed{request, params, profile, key, absl::InfiniteFuture(), 1, &sink};
+  ProviderCall streamed{request, params, profile, key, absl::InfiniteFuture(), 1, &sink, {}, {}};
   const json body = json::parse(OpenAiRequestBody(streamed));
   EXPECT_EQ(body["stream"], true);
   EXPECT_EQ(body["stream_options"]["include_usage"], true);

@@ -95,11 +95,11 @@ TEST(SvgTest, MalformedFiguresAreRejectedNamingTheSeries) {
 
   GroupedBars bars;
   bars.categories = {"1", "2"};
-  bars.series = {{"gsce", {1, 2, 3}, {}, {}}};
+  bars.series = {{"gsce", {1, 2, 3}, {}, {}, {}}};
   EXPECT_THAT(RenderGroupedBars(bars).status().message(),
               HasSubstr("series 'gsce': 3 values for 2 categories"));
   FlightPathPlot paths;
-  paths.paths = {{"flown", {{0, 0, 0}, {NAN, 0, 0}}, {}, false}};
+  paths.paths = {{"flown", {{0, 0, 0}, {NAN, 0, 0}}, {}, false, {}}};
   EXPECT_THAT(RenderFlightPaths(paths).status().message(), HasSubstr("point 1 is not finite"));
 }
 
@@ -109,7 +109,8 @@ TEST(SvgTest, GroupedBarsHaveOneRectPerValueAndErrorBars) {
   chart.categories = {"1", "2", "3"};
   chart.x_axis.label = "Task";
   chart.y_axis = {"Failed repetitions (count)", AxisFormat::kNumber, 0, 0, true};
-  chart.series = {{"gsce", {3, 0, 2}, {}, {}}, {"clgsce", {1, NAN, 0}, {0.5, NAN, 0}, {1.5, NAN, 1}}};
+  chart.series = {{"gsce", {3, 0, 2}, {}, {}, {}},
+                  {"clgsce", {1, NAN, 0}, {0.5, NAN, 0}, {1.5, NAN, 1}, {}}};
   absl::StatusOr<std::string> svg = RenderGroupedBars(chart);
   ASSERT_TRUE(svg.ok()) << svg.status();
   XmlDoc doc(*svg);
@@ -129,7 +130,7 @@ TEST(SvgTest, LongCategoryLabelsAreRotatedNotOverprinted) {
   GroupedBars chart;
   chart.title = "t";
   for (int i = 0; i < 12; ++i) chart.categories.push_back(absl::StrCat("advanced/task-", i));
-  chart.series = {{"gsce", std::vector<double>(12, 1.0), {}, {}}};
+  chart.series = {{"gsce", std::vector<double>(12, 1.0), {}, {}, {}}};
   XmlDoc doc(*RenderGroupedBars(chart));
   ASSERT_TRUE(doc.ok());
   EXPECT_EQ(doc.Count("//s:text[contains(@transform,'rotate(-40')]"), 12u);
@@ -138,9 +139,10 @@ TEST(SvgTest, LongCategoryLabelsAreRotatedNotOverprinted) {
 TEST(SvgTest, FlightPathsDrawBothPanelsNumberActionsAndHighlightMismatches) {
   FlightPathPlot plot;
   plot.title = "Episode e1";
-  FlightPath truth{"ground truth", {{0, 0, -10}, {5, 0, -10}, {5, 5, -10}}, {}, true};
+  FlightPath truth{"ground truth", {{0, 0, -10}, {5, 0, -10}, {5, 5, -10}}, {}, true, {}};
   truth.actions = {{1, {5, 0, -10}, false, "expected 1"}, {2, {5, 5, -10}, true, "expected 2"}};
-  FlightPath flown{"flown", {{0, 0, -10}, {2.5, 0, -10}, {5, 0, -10}, {5, 8, -12}}, {}, false};
+  FlightPath flown{"flown", {{0, 0, -10}, {2.5, 0, -10}, {5, 0, -10}, {5, 8, -12}},
+                   {}, false, {}};
   flown.actions = {{1, {5, 0, -10}, false, "action 1"}, {2, {5, 8, -12}, true, "action 2"}};
   plot.paths = {truth, flown};
   absl::StatusOr<std::string> svg = RenderFlightPaths(plot);
@@ -184,9 +186,11 @@ double ArrowLength(const XmlDoc& doc, const std::string& line) {
 TEST(SvgTest, FlightPathsDrawHeadingArrowsInTheTopDownPanel) {
   FlightPathPlot plot;
   plot.title = "Turn in place";
-  FlightPath truth{"ground truth", {{0, 0, -10, 0}, {5, 0, -10, 0}, {5, 0, -10, 90}}, {}, true};
+  FlightPath truth{"ground truth", {{0, 0, -10, 0}, {5, 0, -10, 0}, {5, 0, -10, 90}},
+                   {}, true, {}};
   truth.headings = {{5, 0, -10, 0}, {5, 0, -10, 90}};
-  FlightPath flown{"flown", {{0, 0, -10, 0}, {5, 0, -10, 0}, {5, 0, -10, 270}}, {}, false};
+  FlightPath flown{"flown", {{0, 0, -10, 0}, {5, 0, -10, 0}, {5, 0, -10, 270}},
+                   {}, false, {}};
   // -90 is drawn as 270; a pose without a known heading gets no arrow; a repeat of the same
   // pose (a call that did not move) no second one.
   flown.headings = {{5, 0, -10, 0}, {5, 0, -10, -90}, {5, 0, -10, -90}, {0, 0, -10}};
@@ -219,9 +223,9 @@ TEST(SvgTest, FlightPathsDrawHeadingArrowsInTheTopDownPanel) {
 TEST(SvgTest, FlightPathLabelsAreNeverClippedNorPrintedOverEachOther) {
   FlightPathPlot plot;
   plot.title = "Episode 0123456789abcdef — advanced/7, clgsce, repetition 2";
-  FlightPath truth{"ground truth", {{0, 0, -10, 0}}, {}, true};
+  FlightPath truth{"ground truth", {{0, 0, -10, 0}}, {}, true, {}};
   FlightPath flown{"flown (iteration 3) of a method whose name is rather long", {{0, 0, -10, 0}},
-                   {}, false};
+                   {}, false, {}};
   // Action ends 0.5 m apart (a few pixels: too far apart to share a label, too close for
   // labels side by side), both paths' markers on the same spots, and actions in the corners
   // of the panel, where labels would run out of it (the last two share one label).
