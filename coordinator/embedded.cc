@@ -58,17 +58,17 @@ class InProcessCoordinatorLink final : public worker::CoordinatorLink {
   explicit InProcessCoordinatorLink(CoordinatorService* service) : service_(service) {}
 
   grpc::Status LeaseEpisodes(const v1::LeaseEpisodesRequest& request,
-                             v1::LeaseEpisodesResponse* response, double) override {
+                             v1::LeaseEpisodesResponse* response, absl::Duration) override {
     grpc::ServerContext context;
     return service_->LeaseEpisodes(&context, &request, response);
   }
   grpc::Status ReportEpisode(const v1::ReportEpisodeRequest& request,
-                             v1::ReportEpisodeResponse* response, double) override {
+                             v1::ReportEpisodeResponse* response, absl::Duration) override {
     grpc::ServerContext context;
     return service_->ReportEpisode(&context, &request, response);
   }
   grpc::Status Heartbeat(const v1::HeartbeatRequest& request, v1::HeartbeatResponse* response,
-                         double) override {
+                         absl::Duration) override {
     grpc::ServerContext context;
     return service_->Heartbeat(&context, &request, response);
   }
@@ -228,7 +228,7 @@ absl::StatusOr<EmbeddedResult> RunEmbedded(const v1::SweepSpec& input,
   auto link = std::make_shared<InProcessCoordinatorLink>((*coordinator)->service());
   worker::PullLoopOptions wopts;
   wopts.worker_id = kEmbeddedWorker;
-  wopts.idle_poll_s = 0.05;
+  wopts.idle_poll = absl::Milliseconds(50);
   wopts.cpu = cpu;
   wopts.window = window;
   worker::PullLoop loop(link, runner.get(), wopts);

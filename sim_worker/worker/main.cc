@@ -176,9 +176,9 @@ int main(int argc, char** argv) {
 
   uavfarm::worker::PullLoopOptions options;
   options.worker_id = worker_id;
-  options.heartbeat_s = absl::GetFlag(FLAGS_heartbeat);
-  options.rpc_timeout_s = absl::GetFlag(FLAGS_rpc_timeout);
-  options.max_backoff_s = absl::GetFlag(FLAGS_max_backoff);
+  options.heartbeat = absl::Seconds(absl::GetFlag(FLAGS_heartbeat));
+  options.rpc_timeout = absl::Seconds(absl::GetFlag(FLAGS_rpc_timeout));
+  options.max_backoff = absl::Seconds(absl::GetFlag(FLAGS_max_backoff));
   options.exit_when_idle = absl::GetFlag(FLAGS_exit_when_idle);
   options.coordinator_name = absl::GetFlag(FLAGS_coordinator);
   options.log_episodes = absl::GetFlag(FLAGS_log_episodes);

@@ -1,7 +1,6 @@
 #include "sim_worker/worker/pull_loop.h"
 
 #include <algorithm>
-#include <chrono>
 #include <functional>
 #include <optional>
 #include <random>
@@ -40,9 +39,8 @@ const char* StatusCodeName(grpc::StatusCode code) {
   }
 }
 
-void SetDeadline(grpc::ClientContext* ctx, double seconds) {
-  ctx->set_deadline(std::chrono::system_clock::now() +
-                    std::chrono::milliseconds(static_cast<int64_t>(seconds * 1000)));
+void SetDeadline(grpc::ClientContext* ctx, absl::Duration timeout) {
+  ctx->set_deadline(absl::ToChronoTime(absl::Now() + timeout));
 }
 
 class RpcCoordinatorLink final : public CoordinatorLink {
@@ -51,21 +49,21 @@ class RpcCoordinatorLink final : public CoordinatorLink {
       : stub_(v1::Coordinator::NewStub(std::move(channel))) {}
 
   grpc::Status LeaseEpisodes(const v1::LeaseEpisodesRequest& request,
-                             v1::LeaseEpisodesResponse* response, double timeout_s) override {
+                             v1::LeaseEpisodesResponse* response, absl::Duration timeout) override {
     grpc::ClientContext ctx;
-    SetDeadline(&ctx, timeout_s);
+    SetDeadline(&ctx, timeout);
     return stub_->LeaseEpisodes(&ctx, request, response);
   }
   grpc::Status ReportEpisode(const v1::ReportEpisodeRequest& request,
-                             v1::ReportEpisodeResponse* response, double timeout_s) override {
+                             v1::ReportEpisodeResponse* response, absl::Duration timeout) override {
     grpc::ClientContext ctx;
-    SetDeadline(&ctx, timeout_s);
+    SetDeadline(&ctx, timeout);
     return stub_->ReportEpisode(&ctx, request, response);
   }
   grpc::Status Heartbeat(const v1::HeartbeatRequest& request, v1::HeartbeatResponse* response,
-                         double timeout_s) override {
+                         absl::Duration timeout) override {
     grpc::ClientContext ctx;
-    SetDeadline(&ctx, timeout_s);
+    SetDeadline(&ctx, timeout);
     return stub_->Heartbeat(&ctx, request, response);
   }
 
@@ -118,10 +116,13 @@ void PullLoop::Backoff(int* failures) {
   // Exponential with jitter; the jitter only spreads reconnects, it never touches a result.
   static thread_local std::minstd_rand jitter(
       static_cast<uint32_t>(std::hash<std::string>()(options_.worker_id)));
-  const double base = std::min(options_.max_backoff_s, 0.1 * (1 << std::min(*failures, 10)));
-  const double wait = base * (0.5 + 0.5 * std::uniform_real_distribution<double>()(jitter));
+  const absl::Duration base =
+      std::min(options_.max_backoff, absl::Milliseconds(100) * (1 << std::min(*failures, 10)));
+  const absl::Duration wait =
+      base * (0.5 + 0.5 * std::uniform_real_distribution<double>()(jitter));
   ++*failures;
-  for (double slept = 0; slept < wait && !stop_; slept += 0.05) absl::SleepFor(absl::Milliseconds(50));
+  const absl::Duration step = absl::Milliseconds(50);
+  for (absl::Duration slept; slept < wait && !stop_; slept += step) absl::SleepFor(step);
 }
 
 void PullLoop::NoteRpc(const char* method, const grpc::Status& status) {
@@ -151,7 +152,7 @@ void PullLoop::NoteRpc(const char* method, const grpc::Status& status) {
 void PullLoop::HeartbeatLoop() {
   // A heartbeat names every lease held; long lists go in parts so no message grows unbounded.
   constexpr int kLeasesPerHeartbeat = 256;
-  while (!heartbeat_stop_.WaitForNotificationWithTimeout(absl::Seconds(options_.heartbeat_s))) {
+  while (!heartbeat_stop_.WaitForNotificationWithTimeout(options_.heartbeat)) {
     std::vector<std::pair<std::string, std::shared_ptr<std::atomic<bool>>>> leases;
     {
       absl::MutexLock lock(&mu_);
@@ -163,7 +164,7 @@ void PullLoop::HeartbeatLoop() {
       const size_t end = std::min(leases.size(), first + kLeasesPerHeartbeat);
       for (size_t i = first; i < end; ++i) req.add_lease_ids(leases[i].first);
       v1::HeartbeatResponse resp;
-      grpc::Status status = coordinator_->Heartbeat(req, &resp, options_.rpc_timeout_s);
+      grpc::Status status = coordinator_->Heartbeat(req, &resp, options_.rpc_timeout);
       NoteRpc("Heartbeat", status);
       if (!status.ok()) break;  // Retried next period.
       for (const std::string& lost : resp.expired_lease_ids()) {
@@ -182,7 +183,7 @@ bool PullLoop::Report(const std::string& lease_id, const v1::EpisodeResult& resu
     req.set_lease_id(lease_id);
     *req.mutable_result() = result;
     v1::ReportEpisodeResponse resp;
-    grpc::Status s = coordinator_->ReportEpisode(req, &resp, options_.rpc_timeout_s);
+    grpc::Status s = coordinator_->ReportEpisode(req, &resp, options_.rpc_timeout);
     NoteRpc("ReportEpisode", s);
     if (s.ok()) {
       base::Log(options_.log_episodes ? base::LogLevel::kInfo : base::LogLevel::kVerbose,
@@ -287,7 +288,7 @@ std::optional<PullLoop::Running> PullLoop::LeaseOne() {
   req.set_worker_id(options_.worker_id);
   req.set_max_episodes(1);
   v1::LeaseEpisodesResponse resp;
-  const grpc::Status s = coordinator_->LeaseEpisodes(req, &resp, options_.rpc_timeout_s);
+  const grpc::Status s = coordinator_->LeaseEpisodes(req, &resp, options_.rpc_timeout);
   NoteRpc("LeaseEpisodes", s);
   absl::MutexLock lock(&mu_);
   --refilling_;
@@ -355,7 +356,7 @@ void PullLoop::Run() {
     req.set_worker_id(options_.worker_id);
     req.set_max_episodes(std::clamp(room, 1, 64));
     v1::LeaseEpisodesResponse resp;
-    grpc::Status s = coordinator_->LeaseEpisodes(req, &resp, options_.rpc_timeout_s);
+    grpc::Status s = coordinator_->LeaseEpisodes(req, &resp, options_.rpc_timeout);
     NoteRpc("LeaseEpisodes", s);
     if (!s.ok()) {
       Backoff(&failures);
@@ -374,7 +375,7 @@ void PullLoop::Run() {
     auto changed = [this, seen]() ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_) {
       return stop_ || finished_ != seen;
     };
-    mu_.AwaitWithTimeout(absl::Condition(&changed), absl::Seconds(options_.idle_poll_s));
+    mu_.AwaitWithTimeout(absl::Condition(&changed), options_.idle_poll);
   }
   Close();
 }

@@ -25,6 +25,7 @@
 
 #include "absl/synchronization/mutex.h"
 #include "absl/synchronization/notification.h"
+#include "absl/time/time.h"
 #include "sim_worker/episode/cpu_slots.h"
 #include "sim_worker/episode/runner.h"
 #include "sim_worker/worker/in_flight_window.h"
@@ -40,22 +41,25 @@ class CoordinatorLink {
  public:
   virtual ~CoordinatorLink() = default;
   virtual grpc::Status LeaseEpisodes(const v1::LeaseEpisodesRequest& request,
-                                     v1::LeaseEpisodesResponse* response, double timeout_s) = 0;
+                                     v1::LeaseEpisodesResponse* response,
+                                     absl::Duration timeout) = 0;
   virtual grpc::Status ReportEpisode(const v1::ReportEpisodeRequest& request,
-                                     v1::ReportEpisodeResponse* response, double timeout_s) = 0;
+                                     v1::ReportEpisodeResponse* response,
+                                     absl::Duration timeout) = 0;
   virtual grpc::Status Heartbeat(const v1::HeartbeatRequest& request,
-                                 v1::HeartbeatResponse* response, double timeout_s) = 0;
+                                 v1::HeartbeatResponse* response, absl::Duration timeout) = 0;
 };
 
-// A link to the coordinator behind `channel`; each call's deadline is `timeout_s` from now.
+// A link to the coordinator behind `channel`; each call's deadline is `timeout` from now.
 std::shared_ptr<CoordinatorLink> CoordinatorOverRpc(std::shared_ptr<grpc::Channel> channel);
 
 struct PullLoopOptions {
   std::string worker_id;          // Stable, unique name of this worker.
-  double heartbeat_s = 2;         // Heartbeat period; keep well below the lease TTL.
-  double idle_poll_s = 0.2;       // Wait when there is no work.
-  double max_backoff_s = 5;       // Cap of the reconnect backoff.
-  double rpc_timeout_s = 10;      // Deadline of each coordinator RPC.
+  // Heartbeat period; keep well below the lease TTL.
+  absl::Duration heartbeat = absl::Seconds(2);
+  absl::Duration idle_poll = absl::Milliseconds(200);  // Wait when there is no work.
+  absl::Duration max_backoff = absl::Seconds(5);       // Cap of the reconnect backoff.
+  absl::Duration rpc_timeout = absl::Seconds(10);      // Deadline of each coordinator RPC.
   bool exit_when_idle = false;    // Return from Run() once no sweep has work (embedded runs).
   std::string coordinator_name;   // Coordinator address, for log lines only.
   bool log_episodes = false;      // Leases and reports as info log events, not verbose ones.

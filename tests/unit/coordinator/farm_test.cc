@@ -186,8 +186,8 @@ TEST(FarmResumeTest, ACancelledSweepResumesAndOnlyACancelledOne) {
 worker::PullLoopOptions WorkerOptions(const std::string& id) {
   worker::PullLoopOptions o;
   o.worker_id = id;
-  o.heartbeat_s = 0.2;
-  o.idle_poll_s = 0.05;
+  o.heartbeat = absl::Milliseconds(200);
+  o.idle_poll = absl::Milliseconds(50);
   return o;
 }
 

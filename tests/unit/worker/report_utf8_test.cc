@@ -17,7 +17,7 @@ namespace {
 class WireLink final : public CoordinatorLink {
  public:
   grpc::Status LeaseEpisodes(const v1::LeaseEpisodesRequest&, v1::LeaseEpisodesResponse* response,
-                             double) override {
+                             absl::Duration) override {
     absl::MutexLock lock(&mu_);
     if (!leased_) {
       leased_ = true;
@@ -30,7 +30,7 @@ class WireLink final : public CoordinatorLink {
     return grpc::Status::OK;
   }
   grpc::Status ReportEpisode(const v1::ReportEpisodeRequest& request, v1::ReportEpisodeResponse*,
-                             double) override {
+                             absl::Duration) override {
     v1::ReportEpisodeRequest received;
     absl::MutexLock lock(&mu_);
     if (!received.ParseFromString(request.SerializeAsString())) {
@@ -41,7 +41,8 @@ class WireLink final : public CoordinatorLink {
     received_ = received.result();
     return grpc::Status::OK;
   }
-  grpc::Status Heartbeat(const v1::HeartbeatRequest&, v1::HeartbeatResponse*, double) override {
+  grpc::Status Heartbeat(const v1::HeartbeatRequest&, v1::HeartbeatResponse*,
+                         absl::Duration) override {
     return grpc::Status::OK;
   }
 
@@ -66,8 +67,8 @@ TEST(ReportUtf8Test, AReportWithInvalidUtf8IsRepairedAndDeliveredOnce) {
   PullLoopOptions options;
   options.worker_id = "w";
   options.exit_when_idle = true;
-  options.idle_poll_s = 0.01;
-  options.max_backoff_s = 0.01;
+  options.idle_poll = absl::Milliseconds(10);
+  options.max_backoff = absl::Milliseconds(10);
   PullLoop loop(link, &runner, options);
   {
     absl::MutexLock lock(&link->mu_);
