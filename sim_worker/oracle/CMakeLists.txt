@@ -8,4 +8,5 @@ target_sources(uavfarm_oracle
     oracle.h)
 target_link_libraries(uavfarm_oracle
   PUBLIC uavfarm_skills uavfarm_observe uavfarm_scoring uavfarm_protos absl::status
-         absl::statusor absl::str_format)
+         absl::statusor absl::str_format
+  PRIVATE uavfarm_base)
