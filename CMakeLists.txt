@@ -43,7 +43,7 @@ if(NOT UAVFARM_BULLET64_CONFIG)
 endif()
 include(${UAVFARM_BULLET64_CONFIG})
 add_library(uavfarm_bullet INTERFACE)
-target_include_directories(uavfarm_bullet SYSTEM INTERFACE /usr/include/bullet)
+target_include_directories(uavfarm_bullet SYSTEM INTERFACE ${BULLET_ROOT_DIR}/${BULLET_INCLUDE_DIR})
 target_compile_definitions(uavfarm_bullet INTERFACE BT_USE_DOUBLE_PRECISION)
 target_link_libraries(uavfarm_bullet INTERFACE
   BulletDynamics-float64 BulletCollision-float64 LinearMath-float64)
