@@ -116,7 +116,7 @@ absl::StatusOr<std::string> RenderReport(const Report& report, const std::string
 absl::Status WriteReportFiles(const Report& report, const std::string& dir);
 
 // Writes `content` to `path` through a temporary file and a rename, so a reader never sees a
-// half-written file.
+// half-written file (base::WriteFileAtomically).
 absl::Status WriteFileAtomically(const std::string& path, const std::string& content);
 
 }  // namespace uavfarm::coordinator

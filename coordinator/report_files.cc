@@ -1,14 +1,15 @@
-// The report's renderings and files: the whole report in one format, and tables.{md,json,tex}
-// plus one CSV per table written atomically (report.h).
+// RenderReport, WriteReportFiles and WriteFileAtomically of report.h: the report's renderings
+// and the files they are written to.
+#include "coordinator/report.h"
+
 #include <filesystem>
-#include <fstream>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_split.h"
-#include "coordinator/report.h"
+#include "base/file.h"
 #include "nlohmann/json.hpp"
 #include "scoring/render.h"
 
@@ -48,16 +49,7 @@ absl::StatusOr<std::string> RenderReport(const Report& report, const std::string
 }
 
 absl::Status WriteFileAtomically(const std::string& path, const std::string& content) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    out << content;
-    if (!out) return absl::DataLossError(absl::StrCat(tmp, ": write failed"));
-  }
-  std::error_code rename_ec;
-  std::filesystem::rename(tmp, path, rename_ec);
-  if (rename_ec) return absl::DataLossError(absl::StrCat(path, ": ", rename_ec.message()));
-  return absl::OkStatus();
+  return base::WriteFileAtomically(path, content);
 }
 
 absl::Status WriteReportFiles(const Report& report, const std::string& dir) {
