@@ -585,14 +585,12 @@ std::string RenderEpisodesJsonl(const SweepEpisodes& s) {
   return out;
 }
 
-std::string RenderInspectLog(const SweepEpisodes& s) {
-  const v1::SweepSpec& spec = s.sweep.spec;
-  const int headline_cap = HeadlineCap(spec);
-  const bool independent = spec.independent_caps();
+namespace {
 
-  Json samples = Json::array();
+// What the Inspect log's header and results sum over its samples.
+struct InspectTotals {
   Json sample_ids = Json::array();
-  UsageByProfile sweep_usage;
+  UsageByProfile usage;
   Moments completeness, success;
   int unscored = 0, completed = 0;
   bool synthetic = false;
@@ -601,101 +599,118 @@ std::string RenderInspectLog(const SweepEpisodes& s) {
   std::vector<std::string> suites;
   // Per method and configuration, for the results' metadata: the tables' cells in short.
   std::map<std::pair<std::string, std::string>, std::pair<Moments, Moments>> cells;
+};
 
+// The Inspect sample of episode `i`, added to `totals`.
+Json InspectSample(const SweepEpisodes& s, size_t i, int headline_cap, bool independent,
+                   InspectTotals* totals) {
+  const v1::EpisodeSpec& e = s.episodes[i];
+  const EpisodeState& state = s.states[i];
+  const v1::EpisodeResult* r = s.ResultOf(i);
+  if (totals->suites_seen.insert(e.suite()).second) totals->suites.push_back(e.suite());
+  const std::string key = EpisodeKey(e, independent);
+  totals->sample_ids.push_back(key);
+  const int cap = ScoredCap(e, headline_cap);
+  // A failed episode has no result at any cap: reports list it apart, Inspect as an error.
+  const v1::CapResult* at_cap =
+      r != nullptr && r->status() == v1::EPISODE_DONE ? CapOf(r, cap) : nullptr;
+  const v1::IterationRecord* final_record =
+      at_cap != nullptr ? RecordOf(r, at_cap->final_iteration())
+      : r != nullptr && !r->iterations().empty() ? &r->iterations(r->iterations_size() - 1)
+                                                 : nullptr;
+  UsageByProfile usage;
+  double wall_s = 0, latency_s = 0, cost_usd = 0;
+  int64_t tokens = 0;
+  if (r != nullptr) {
+    ++totals->completed;
+    AddUsage(e, *r, &usage);
+    AddUsage(e, *r, &totals->usage);
+    for (const v1::IterationRecord& rec : r->iterations()) {
+      wall_s += rec.wall_s();
+      latency_s += rec.latency_s();
+      cost_usd += rec.cost_usd();
+      tokens += rec.generator_usage().prompt_tokens() + rec.generator_usage().completion_tokens() +
+                rec.evaluator_usage().prompt_tokens() + rec.evaluator_usage().completion_tokens();
+      totals->synthetic |= absl::StartsWith(rec.generator_model(), "synthetic") ||
+                   absl::StartsWith(rec.evaluator_model(), "synthetic");
+      if (totals->generator_model.empty()) totals->generator_model = rec.generator_model();
+    }
+  }
+  if (at_cap != nullptr && cap == headline_cap) {
+    totals->completeness.Add(at_cap->completeness());
+    totals->success.Add(at_cap->success() ? 1 : 0);
+    auto& cell = totals->cells[{e.method().name(), e.evaluator_config().name()}];
+    cell.first.Add(at_cap->completeness());
+    cell.second.Add(at_cap->success() ? 1 : 0);
+  } else {
+    ++totals->unscored;
+  }
+
+  Json metadata = {{"key", key},
+                   {"episode_id", e.episode_id()},
+                   {"method", e.method().name()},
+                   {"suite", e.suite()},
+                   {"task", e.task().id()},
+                   {"complexity", Complexity(e.task().complexity())},
+                   {"config", e.evaluator_config().name()},
+                   {"config_parts", Strings(e.evaluator_config().parts())},
+                   {"repetition", e.repetition() + 1},
+                   {"status", EpisodeStatusName(state.status)},
+                   {"attempts", state.attempts},
+                   {"cap", cap},
+                   {"final_iteration", at_cap != nullptr ? Json(at_cap->final_iteration())
+                                                         : Json(nullptr)},
+                   {"iterations", r != nullptr ? r->iterations_size() : 0},
+                   {"tokens", tokens},
+                   {"cost_usd", cost_usd},
+                   {"latency_s", latency_s},
+                   {"generator_profile", e.method().generator_profile()},
+                   {"evaluator_profile", e.method().evaluator_profile()},
+                   {"seed", absl::StrCat(e.seed())}};
+  Json error = nullptr;
+  if (state.status == v1::EPISODE_FAILED) {
+    const std::string failure =
+        r != nullptr && !r->failure_reason().empty() ? r->failure_reason() : state.failure;
+    error = {{"message", failure.empty() ? "failed on every attempt" : failure},
+             {"traceback", ""},
+             {"traceback_ansi", ""}};
+  }
+  return {{"id", key},
+          {"epoch", e.repetition() + 1},
+          {"input", e.task().text()},
+          {"choices", nullptr},
+          {"target", TargetText(e.task())},
+          {"sandbox", nullptr},
+          {"files", nullptr},
+          {"setup", nullptr},
+          {"messages", Messages(e, r)},
+          {"output", Output(e, final_record)},
+          {"scores", at_cap != nullptr ? Scores(*at_cap) : Json(nullptr)},
+          {"metadata", std::move(metadata)},
+          {"store", Json::object()},
+          {"events", Json::array()},
+          {"model_usage", UsageJson(usage)},
+          {"total_time", r != nullptr ? Json(wall_s) : Json(nullptr)},
+          {"working_time", nullptr},
+          {"uuid", e.episode_id()},
+          {"error", std::move(error)},
+          {"error_retries", nullptr},
+          {"attachments", Json::object()},
+          {"limit", nullptr}};
+}
+
+}  // namespace
+
+// Long for a reason: most of it is the log's header, field by field in the schema's order.
+std::string RenderInspectLog(const SweepEpisodes& s) {
+  const v1::SweepSpec& spec = s.sweep.spec;
+  const int headline_cap = HeadlineCap(spec);
+  const bool independent = spec.independent_caps();
+
+  Json samples = Json::array();
+  InspectTotals totals;
   for (size_t i = 0; i < s.episodes.size(); ++i) {
-    const v1::EpisodeSpec& e = s.episodes[i];
-    const EpisodeState& state = s.states[i];
-    const v1::EpisodeResult* r = s.ResultOf(i);
-    if (suites_seen.insert(e.suite()).second) suites.push_back(e.suite());
-    const std::string key = EpisodeKey(e, independent);
-    sample_ids.push_back(key);
-    const int cap = ScoredCap(e, headline_cap);
-    // A failed episode has no result at any cap: reports list it apart, Inspect as an error.
-    const v1::CapResult* at_cap =
-        r != nullptr && r->status() == v1::EPISODE_DONE ? CapOf(r, cap) : nullptr;
-    const v1::IterationRecord* final_record =
-        at_cap != nullptr ? RecordOf(r, at_cap->final_iteration())
-        : r != nullptr && !r->iterations().empty() ? &r->iterations(r->iterations_size() - 1)
-                                                   : nullptr;
-    UsageByProfile usage;
-    double wall_s = 0, latency_s = 0, cost_usd = 0;
-    int64_t tokens = 0;
-    if (r != nullptr) {
-      ++completed;
-      AddUsage(e, *r, &usage);
-      AddUsage(e, *r, &sweep_usage);
-      for (const v1::IterationRecord& rec : r->iterations()) {
-        wall_s += rec.wall_s();
-        latency_s += rec.latency_s();
-        cost_usd += rec.cost_usd();
-        tokens += rec.generator_usage().prompt_tokens() + rec.generator_usage().completion_tokens() +
-                  rec.evaluator_usage().prompt_tokens() + rec.evaluator_usage().completion_tokens();
-        synthetic |= absl::StartsWith(rec.generator_model(), "synthetic") ||
-                     absl::StartsWith(rec.evaluator_model(), "synthetic");
-        if (generator_model.empty()) generator_model = rec.generator_model();
-      }
-    }
-    if (at_cap != nullptr && cap == headline_cap) {
-      completeness.Add(at_cap->completeness());
-      success.Add(at_cap->success() ? 1 : 0);
-      auto& cell = cells[{e.method().name(), e.evaluator_config().name()}];
-      cell.first.Add(at_cap->completeness());
-      cell.second.Add(at_cap->success() ? 1 : 0);
-    } else {
-      ++unscored;
-    }
-
-    Json metadata = {{"key", key},
-                     {"episode_id", e.episode_id()},
-                     {"method", e.method().name()},
-                     {"suite", e.suite()},
-                     {"task", e.task().id()},
-                     {"complexity", Complexity(e.task().complexity())},
-                     {"config", e.evaluator_config().name()},
-                     {"config_parts", Strings(e.evaluator_config().parts())},
-                     {"repetition", e.repetition() + 1},
-                     {"status", EpisodeStatusName(state.status)},
-                     {"attempts", state.attempts},
-                     {"cap", cap},
-                     {"final_iteration", at_cap != nullptr ? Json(at_cap->final_iteration())
-                                                           : Json(nullptr)},
-                     {"iterations", r != nullptr ? r->iterations_size() : 0},
-                     {"tokens", tokens},
-                     {"cost_usd", cost_usd},
-                     {"latency_s", latency_s},
-                     {"generator_profile", e.method().generator_profile()},
-                     {"evaluator_profile", e.method().evaluator_profile()},
-                     {"seed", absl::StrCat(e.seed())}};
-    Json error = nullptr;
-    if (state.status == v1::EPISODE_FAILED) {
-      const std::string failure =
-          r != nullptr && !r->failure_reason().empty() ? r->failure_reason() : state.failure;
-      error = {{"message", failure.empty() ? "failed on every attempt" : failure},
-               {"traceback", ""},
-               {"traceback_ansi", ""}};
-    }
-    samples.push_back({{"id", key},
-                       {"epoch", e.repetition() + 1},
-                       {"input", e.task().text()},
-                       {"choices", nullptr},
-                       {"target", TargetText(e.task())},
-                       {"sandbox", nullptr},
-                       {"files", nullptr},
-                       {"setup", nullptr},
-                       {"messages", Messages(e, r)},
-                       {"output", Output(e, final_record)},
-                       {"scores", at_cap != nullptr ? Scores(*at_cap) : Json(nullptr)},
-                       {"metadata", std::move(metadata)},
-                       {"store", Json::object()},
-                       {"events", Json::array()},
-                       {"model_usage", UsageJson(usage)},
-                       {"total_time", r != nullptr ? Json(wall_s) : Json(nullptr)},
-                       {"working_time", nullptr},
-                       {"uuid", e.episode_id()},
-                       {"error", std::move(error)},
-                       {"error_retries", nullptr},
-                       {"attachments", Json::object()},
-                       {"limit", nullptr}});
+    samples.push_back(InspectSample(s, i, headline_cap, independent, &totals));
   }
 
   // The methods in the order the plan first runs them, as the solver steps.
@@ -721,7 +736,7 @@ std::string RenderInspectLog(const SweepEpisodes& s) {
   if (!evaluator_profile.empty()) model_roles["evaluator"] = ModelConfig(evaluator_profile);
 
   Json by_cell = Json::array();
-  for (const auto& [cell, m] : cells) {
+  for (const auto& [cell, m] : totals.cells) {
     by_cell.push_back({{"method", cell.first},
                        {"config", cell.second},
                        {"samples", m.first.n},
@@ -729,7 +744,7 @@ std::string RenderInspectLog(const SweepEpisodes& s) {
                        {"success_rate", m.second.Mean()}});
   }
   Json tags = Json::array({"uavfarm"});
-  if (synthetic) tags.push_back("synthetic");
+  if (totals.synthetic) tags.push_back("synthetic");
   const std::string created = IsoTime(s.sweep.submitted_at);
 
   Json eval = {
@@ -750,13 +765,13 @@ std::string RenderInspectLog(const SweepEpisodes& s) {
       {"solver_args", nullptr},
       {"tags", std::move(tags)},
       {"dataset",
-       {{"name", absl::StrJoin(suites, ", ")},
+       {{"name", absl::StrJoin(totals.suites, ", ")},
         {"location", nullptr},
         {"samples", static_cast<int>(s.episodes.size())},
-        {"sample_ids", std::move(sample_ids)},
+        {"sample_ids", std::move(totals.sample_ids)},
         {"shuffled", false}}},
       {"sandbox", nullptr},
-      {"model", !generator_model.empty() ? generator_model
+      {"model", !totals.generator_model.empty() ? totals.generator_model
                 : !generator_profile.empty() ? generator_profile
                                              : std::string("unknown")},
       {"model_generate_config", GenerateConfig()},
@@ -772,7 +787,7 @@ std::string RenderInspectLog(const SweepEpisodes& s) {
         {"seed", absl::StrCat(spec.seed())},
         {"headline_cap", headline_cap},
         {"independent_caps", independent},
-        {"synthetic", synthetic},
+        {"synthetic", totals.synthetic},
         {"episode_schema", kEpisodeSchema}}},
       {"scorers", Json::array({Scorer("completeness"), Scorer("success")})},
       {"metrics", nullptr}};
@@ -786,14 +801,16 @@ std::string RenderInspectLog(const SweepEpisodes& s) {
         {"config", GenerateConfig()}}},
       {"results",
        {{"total_samples", static_cast<int>(s.episodes.size())},
-        {"completed_samples", completed},
-        {"scores", Json::array({EvalScore("completeness", completeness, unscored, headline_cap),
-                                EvalScore("success", success, unscored, headline_cap)})},
+        {"completed_samples", totals.completed},
+        {"scores",
+         Json::array(
+             {EvalScore("completeness", totals.completeness, totals.unscored, headline_cap),
+              EvalScore("success", totals.success, totals.unscored, headline_cap)})},
         {"metadata", {{"cap", headline_cap}, {"by_method", std::move(by_cell)}}}}},
       {"stats",
        {{"started_at", created},
         {"completed_at", IsoTime(s.sweep.finished_at)},
-        {"model_usage", UsageJson(sweep_usage)}}},
+        {"model_usage", UsageJson(totals.usage)}}},
       {"error", nullptr},
       {"samples", std::move(samples)},
       {"reductions", nullptr}};
