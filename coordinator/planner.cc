@@ -129,25 +129,17 @@ absl::StatusOr<std::vector<int>> SelectTasks(const v1::Suite& suite, const std::
   return out;
 }
 
-absl::StatusOr<std::vector<v1::EpisodeSpec>> PlanEpisodes(const LoadedSweep& sweep,
-                                                          const std::string& sweep_id,
-                                                          int64_t max_episodes) {
+namespace {
+
+// A method that takes no evaluator configurations runs once under its own prompt parts.
+constexpr int kOwnConfig = -1;
+
+// What the grids hold by their dimensions, before a cell is built (double: a product of
+// int32 dimensions can pass any integer type). Exact for one grid; overlapping grids share
+// cells, so for several it is an upper bound and the cells are counted while expanding.
+double DimensionCount(const LoadedSweep& sweep, const std::vector<v1::Grid>& grids,
+                      const std::vector<std::vector<int>>& tasks_of_suite) {
   const v1::SweepSpec& spec = sweep.spec;
-  std::vector<std::vector<int>> tasks_of_suite;
-  for (const v1::Suite& suite : sweep.suites) {
-    absl::StatusOr<std::vector<int>> picked = SelectTasks(suite, spec.task_filter());
-    if (!picked.ok()) return picked.status();
-    tasks_of_suite.push_back(*std::move(picked));
-  }
-
-  // A method that takes no evaluator configurations runs once under its own prompt parts.
-  constexpr int kOwnConfig = -1;
-  std::vector<v1::Grid> grids(spec.grids().begin(), spec.grids().end());
-  if (grids.empty()) grids.emplace_back();
-
-  // What the grids hold by their dimensions, before a cell is built (double: a product of
-  // int32 dimensions can pass any integer type). Exact for one grid; overlapping grids share
-  // cells, so for several it is an upper bound and the cells are counted while expanding.
   double dimension_count = 0;
   for (const v1::Grid& grid : grids) {
     const int reps = grid.repetitions() > 0 ? grid.repetitions() : spec.repetitions();
@@ -171,6 +163,75 @@ absl::StatusOr<std::vector<v1::EpisodeSpec>> PlanEpisodes(const LoadedSweep& swe
                        (spec.independent_caps() ? static_cast<double>(distinct_caps.size())
                                                 : (distinct_caps.empty() ? 0.0 : 1.0));
   }
+  return dimension_count;
+}
+
+// The episode of grid cell `key` that reports `caps`; `variant_base` is the method whose seeds a
+// scoring variant draws (-1: its own).
+v1::EpisodeSpec EpisodeOf(const LoadedSweep& sweep, const std::string& sweep_id,
+                          const CellKey& key, const std::set<int>& caps, int variant_base) {
+  const v1::SweepSpec& spec = sweep.spec;
+  const v1::Suite& suite = sweep.suites[key.suite];
+  const v1::Task& task = suite.tasks(key.task);
+  const v1::MethodSpec& method = sweep.methods[key.method];
+  v1::EvaluatorConfig config;
+  if (key.config == kOwnConfig) {
+    config.set_name("own");
+    *config.mutable_parts() = method.evaluator_parts();
+  } else {
+    config = sweep.configs[key.config];
+  }
+  std::vector<std::string> coords = {suite.name(), task.id(), method.name(), config.name(),
+                                     absl::StrCat(key.repetition)};
+  if (key.cap >= 0) coords.push_back(absl::StrCat("cap", key.cap));
+
+  v1::EpisodeSpec e;
+  std::vector<std::string> id_parts = {sweep_id};
+  id_parts.insert(id_parts.end(), coords.begin(), coords.end());
+  e.set_episode_id(DeriveId(id_parts));
+  e.set_sweep_id(sweep_id);
+  *e.mutable_task() = task;
+  e.set_suite(suite.name());
+  e.set_repetition(key.repetition);
+  *e.mutable_method() = method;
+  if (e.method().generator_profile().empty()) {
+    e.mutable_method()->set_generator_profile(spec.generator_profile());
+  }
+  if (e.method().evaluator_profile().empty()) {
+    e.mutable_method()->set_evaluator_profile(spec.evaluator_profile());
+  }
+  *e.mutable_evaluator_config() = config;
+  e.set_iteration_cap(*caps.rbegin());
+  for (int cap : caps) e.add_report_caps(cap);
+  std::vector<std::string> seed_parts = {absl::StrCat(spec.seed())};
+  seed_parts.insert(seed_parts.end(), coords.begin(), coords.end());
+  // A scoring variant draws its base's seeds: the same first generation, so a difference
+  // between the two comes from how the scripts were run, observed and scored.
+  if (variant_base >= 0) seed_parts[3] = sweep.methods[variant_base].name();
+  e.set_seed(DeriveSeed(seed_parts));
+  *e.mutable_sim() = spec.sim();
+  *e.mutable_limits() = spec.limits();
+  *e.mutable_scoring() = ScoringFor(spec.scoring(), method);
+  return e;
+}
+
+}  // namespace
+
+absl::StatusOr<std::vector<v1::EpisodeSpec>> PlanEpisodes(const LoadedSweep& sweep,
+                                                          const std::string& sweep_id,
+                                                          int64_t max_episodes) {
+  const v1::SweepSpec& spec = sweep.spec;
+  std::vector<std::vector<int>> tasks_of_suite;
+  for (const v1::Suite& suite : sweep.suites) {
+    absl::StatusOr<std::vector<int>> picked = SelectTasks(suite, spec.task_filter());
+    if (!picked.ok()) return picked.status();
+    tasks_of_suite.push_back(*std::move(picked));
+  }
+
+  std::vector<v1::Grid> grids(spec.grids().begin(), spec.grids().end());
+  if (grids.empty()) grids.emplace_back();
+
+  const double dimension_count = DimensionCount(sweep, grids, tasks_of_suite);
   auto too_many = [&](absl::string_view count) {
     return absl::InvalidArgumentError(absl::StrCat(
         "the sweep expands to ", count, " episodes (tasks x methods x evaluator configurations "
@@ -232,50 +293,7 @@ absl::StatusOr<std::vector<v1::EpisodeSpec>> PlanEpisodes(const LoadedSweep& swe
   std::vector<v1::EpisodeSpec> episodes;
   episodes.reserve(cells.size());
   for (const auto& [key, caps] : cells) {
-    const v1::Suite& suite = sweep.suites[key.suite];
-    const v1::Task& task = suite.tasks(key.task);
-    const v1::MethodSpec& method = sweep.methods[key.method];
-    v1::EvaluatorConfig config;
-    if (key.config == kOwnConfig) {
-      config.set_name("own");
-      *config.mutable_parts() = method.evaluator_parts();
-    } else {
-      config = sweep.configs[key.config];
-    }
-    std::vector<std::string> coords = {suite.name(), task.id(), method.name(), config.name(),
-                                       absl::StrCat(key.repetition)};
-    if (key.cap >= 0) coords.push_back(absl::StrCat("cap", key.cap));
-
-    v1::EpisodeSpec e;
-    std::vector<std::string> id_parts = {sweep_id};
-    id_parts.insert(id_parts.end(), coords.begin(), coords.end());
-    e.set_episode_id(DeriveId(id_parts));
-    e.set_sweep_id(sweep_id);
-    *e.mutable_task() = task;
-    e.set_suite(suite.name());
-    e.set_repetition(key.repetition);
-    *e.mutable_method() = method;
-    if (e.method().generator_profile().empty()) {
-      e.mutable_method()->set_generator_profile(spec.generator_profile());
-    }
-    if (e.method().evaluator_profile().empty()) {
-      e.mutable_method()->set_evaluator_profile(spec.evaluator_profile());
-    }
-    *e.mutable_evaluator_config() = config;
-    e.set_iteration_cap(*caps.rbegin());
-    for (int cap : caps) e.add_report_caps(cap);
-    std::vector<std::string> seed_parts = {absl::StrCat(spec.seed())};
-    seed_parts.insert(seed_parts.end(), coords.begin(), coords.end());
-    // A scoring variant draws its base's seeds: the same first generation, so a difference
-    // between the two comes from how the scripts were run, observed and scored.
-    if (int base = variant_base[key.method]; base >= 0) {
-      seed_parts[3] = sweep.methods[base].name();
-    }
-    e.set_seed(DeriveSeed(seed_parts));
-    *e.mutable_sim() = spec.sim();
-    *e.mutable_limits() = spec.limits();
-    *e.mutable_scoring() = ScoringFor(spec.scoring(), method);
-    episodes.push_back(std::move(e));
+    episodes.push_back(EpisodeOf(sweep, sweep_id, key, caps, variant_base[key.method]));
   }
   return episodes;
 }
