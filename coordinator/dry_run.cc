@@ -191,22 +191,22 @@ double ProfileEstimate::bound_s() const {
   return std::max({rpm_bound_s, tpm_bound_s, concurrency_bound_s});
 }
 
-absl::StatusOr<SweepEstimate> EstimateSweep(const v1::SweepSpec& spec,
-                                            const v1::GatewayConfig& gateway,
-                                            const EstimateOptions& options) {
-  // The checks the real run makes, against the real profiles.
-  absl::StatusOr<LoadedSweep> loaded = LoadSweep(spec, LocalSpecContext(gateway));
-  if (!loaded.ok()) return loaded.status();
-  const std::vector<std::string> used = ProfilesUsed(*loaded);
-  auto configured = [&gateway](const std::string& name) -> const v1::ModelProfile* {
-    for (const v1::ModelProfile& p : gateway.profiles()) {
-      if (p.name() == name) return &p;
-    }
-    return nullptr;
-  };
+namespace {
 
-  // Every profile the spec names, under its own name, answered by the synthetic model (a
-  // synthetic profile of the config keeps its own parameters), with limits out of the way.
+// The gateway's profile called `name`; null when it has none.
+const v1::ModelProfile* ConfiguredProfile(const v1::GatewayConfig& gateway,
+                                          const std::string& name) {
+  for (const v1::ModelProfile& p : gateway.profiles()) {
+    if (p.name() == name) return &p;
+  }
+  return nullptr;
+}
+
+// The embedded run of the dry run: every profile the spec names, under its own name, answered
+// by the synthetic model (a synthetic profile of the config keeps its own parameters), with
+// limits out of the way.
+EmbeddedOptions SyntheticRun(const v1::SweepSpec& spec, const v1::GatewayConfig& gateway,
+                             const std::vector<std::string>& used) {
   std::set<std::string> named(used.begin(), used.end());
   for (const std::string& name : {spec.generator_profile(), spec.evaluator_profile()}) {
     if (!name.empty()) named.insert(name);
@@ -219,7 +219,7 @@ absl::StatusOr<SweepEstimate> EstimateSweep(const v1::SweepSpec& spec,
   EmbeddedOptions run;
   for (const std::string& name : named) {
     v1::ModelProfile* p = run.gateway.add_profiles();
-    const v1::ModelProfile* real = configured(name);
+    const v1::ModelProfile* real = ConfiguredProfile(gateway, name);
     if (real != nullptr && real->provider() == "synthetic") {
       *p = *real;
     } else {
@@ -232,6 +232,43 @@ absl::StatusOr<SweepEstimate> EstimateSweep(const v1::SweepSpec& spec,
     p->set_max_concurrency(64);
     p->set_cache_mode(v1::CACHE_READ_WRITE);
   }
+  return run;
+}
+
+// The wall time of the sweep: the largest of the computing time, the longest episode and each
+// profile's rate and concurrency bounds, and which of them it is.
+void BindWallTime(SweepEstimate* estimate) {
+  estimate->wall_s = estimate->compute_s;
+  estimate->wall_binding = "computing (the synthetic run's own time on this machine)";
+  auto consider = [estimate](double s, std::string why) {
+    if (s > estimate->wall_s) {
+      estimate->wall_s = s;
+      estimate->wall_binding = std::move(why);
+    }
+  };
+  consider(estimate->longest_episode_s, "the longest episode's calls, one after another");
+  for (const ProfileEstimate& p : estimate->profiles) {
+    consider(p.rpm_bound_s, absl::StrCat(p.name, "'s rpm limit"));
+    consider(p.tpm_bound_s, absl::StrCat(p.name, "'s tpm limit"));
+    consider(p.concurrency_bound_s,
+             absl::StrCat(p.name, "'s call latencies at max_concurrency ", p.max_concurrency));
+  }
+}
+
+}  // namespace
+
+absl::StatusOr<SweepEstimate> EstimateSweep(const v1::SweepSpec& spec,
+                                            const v1::GatewayConfig& gateway,
+                                            const EstimateOptions& options) {
+  // The checks the real run makes, against the real profiles.
+  absl::StatusOr<LoadedSweep> loaded = LoadSweep(spec, LocalSpecContext(gateway));
+  if (!loaded.ok()) return loaded.status();
+  const std::vector<std::string> used = ProfilesUsed(*loaded);
+  auto configured = [&gateway](const std::string& name) {
+    return ConfiguredProfile(gateway, name);
+  };
+
+  EmbeddedOptions run = SyntheticRun(spec, gateway, used);
   run.preflight = false;
   run.progress = nullptr;
   run.workers = options.workers;
@@ -387,21 +424,7 @@ absl::StatusOr<SweepEstimate> EstimateSweep(const v1::SweepSpec& spec,
     estimate.profiles.push_back(std::move(p));
   }
 
-  estimate.wall_s = estimate.compute_s;
-  estimate.wall_binding = "computing (the synthetic run's own time on this machine)";
-  auto consider = [&estimate](double s, std::string why) {
-    if (s > estimate.wall_s) {
-      estimate.wall_s = s;
-      estimate.wall_binding = std::move(why);
-    }
-  };
-  consider(estimate.longest_episode_s, "the longest episode's calls, one after another");
-  for (const ProfileEstimate& p : estimate.profiles) {
-    consider(p.rpm_bound_s, absl::StrCat(p.name, "'s rpm limit"));
-    consider(p.tpm_bound_s, absl::StrCat(p.name, "'s tpm limit"));
-    consider(p.concurrency_bound_s,
-             absl::StrCat(p.name, "'s call latencies at max_concurrency ", p.max_concurrency));
-  }
+  BindWallTime(&estimate);
   return estimate;
 }
 
