@@ -7,13 +7,10 @@
 #include "absl/synchronization/notification.h"
 #include "absl/time/clock.h"
 #include "gtest/gtest.h"
+#include "tests/common/wait.h"
 
 namespace uavfarm::gateway {
 namespace {
-
-void WaitFor(const std::function<bool()>& done) {
-  while (!done()) absl::SleepFor(absl::Milliseconds(1));
-}
 
 TEST(ElasticTaskQueue, EveryTaskStartsWhileTheOthersStillRun) {
   ElasticTaskQueueOptions o;
@@ -29,7 +26,7 @@ TEST(ElasticTaskQueue, EveryTaskStartsWhileTheOthersStillRun) {
       ++finished;
     });
   }
-  WaitFor([&] { return started == 200; });
+  EXPECT_TRUE(WaitFor([&] { return started == 200; }, "200 tasks to start"));
   EXPECT_EQ(finished, 0);  // All 200 run at once: none waited for another to end.
   EXPECT_EQ(queue.waiting(), 0);
   release.Notify();
@@ -57,7 +54,7 @@ TEST(ElasticTaskQueue, TasksBeyondTheCapWaitAndRunInOrder) {
       release.WaitForNotification();
     });
   }
-  WaitFor([&] { return started == 2; });
+  EXPECT_TRUE(WaitFor([&] { return started == 2; }, "2 tasks to start"));
   EXPECT_EQ(queue.threads(), 2);
   EXPECT_EQ(queue.waiting(), 2);
   release.Notify();
@@ -82,14 +79,14 @@ TEST(ElasticTaskQueue, IdleThreadsAboveTheMinimumExit) {
       release.WaitForNotification();
     });
   }
-  WaitFor([&] { return started == 10; });
+  EXPECT_TRUE(WaitFor([&] { return started == 10; }, "10 tasks to start"));
   EXPECT_EQ(queue.threads(), 10);
   release.Notify();
-  WaitFor([&] { return queue.threads() == 3; });
+  EXPECT_TRUE(WaitFor([&] { return queue.threads() == 3; }, "the idle threads to exit down to 3"));
   // The ones kept still serve.
   std::atomic<bool> ran{false};
   queue.enqueue([&] { ran = true; });
-  WaitFor([&] { return ran.load(); });
+  EXPECT_TRUE(WaitFor([&] { return ran.load(); }, "the task to run"));
   EXPECT_LE(queue.threads(), 4);
   queue.shutdown();
 }

@@ -5,6 +5,9 @@
 #include <netinet/in.h>
 #include <sys/socket.h>
 
+#include <cstdio>
+#include <cstdlib>
+
 #include "absl/strings/str_cat.h"
 #include "absl/time/clock.h"
 #include "nlohmann/json.hpp"
@@ -136,7 +139,15 @@ FakeOpenAiServer::FakeOpenAiServer() : server_(std::make_unique<httplib::Server>
   httplib::Server* server = server_.get();
   thread_ = std::thread([server] { server->listen_after_bind(); });
   // stop() before the accept loop runs would be lost and join() would hang.
-  while (!server_->is_running()) absl::SleepFor(absl::Milliseconds(1));
+  // Bounded: this library also serves binaries without gtest, so a server that never starts
+  // ends the process with the reason rather than hanging it.
+  for (const absl::Time give_up = absl::Now() + absl::Minutes(1); !server_->is_running();) {
+    if (absl::Now() > give_up) {
+      std::fprintf(stderr, "fake OpenAI server: not accepting a minute after bind\n");
+      std::abort();
+    }
+    absl::SleepFor(absl::Milliseconds(1));
+  }
 }
 
 FakeOpenAiServer::~FakeOpenAiServer() {

@@ -9,6 +9,7 @@
 #include "absl/synchronization/mutex.h"
 #include "gtest/gtest.h"
 #include "llm_gateway/retry.h"
+#include "tests/common/wait.h"
 
 namespace uavfarm::gateway {
 namespace {
@@ -179,11 +180,11 @@ TEST(Limiter, GrantsRoundRobinAcrossSweeps) {
   // Sweep "a" queues six calls before sweep "b" queues three.
   for (int i = 0; i < 6; ++i) {
     start("a");
-    while (limiter.Snapshot().queued < i + 1) absl::SleepFor(absl::Milliseconds(1));
+    EXPECT_TRUE(WaitFor([&] { return limiter.Snapshot().queued >= i + 1; }, "the call to queue"));
   }
   for (int i = 0; i < 3; ++i) {
     start("b");
-    while (limiter.Snapshot().queued < 7 + i) absl::SleepFor(absl::Milliseconds(1));
+    EXPECT_TRUE(WaitFor([&] { return limiter.Snapshot().queued >= 7 + i; }, "the call to queue"));
   }
   limiter.Release(holder, AttemptResult::kSuccess);
   for (std::thread& t : threads) t.join();
@@ -214,7 +215,7 @@ TEST(Limiter, ShutdownCancelsWaiters) {
   std::thread waiter([&] {
     code = static_cast<int>(limiter.Acquire("s", 1, absl::InfiniteFuture()).status().code());
   });
-  while (limiter.Snapshot().queued == 0) absl::SleepFor(absl::Milliseconds(1));
+  EXPECT_TRUE(WaitFor([&] { return limiter.Snapshot().queued > 0; }, "the waiter to queue"));
   limiter.Shutdown();
   waiter.join();
   EXPECT_EQ(code, static_cast<int>(absl::StatusCode::kCancelled));
@@ -252,7 +253,7 @@ TEST(Limiter, DoesNotAdmitACallWithTooLittleTimeLeft) {
   std::thread waiter([&] {
     status = limiter.Acquire("s", 1, clock.Now() + absl::Seconds(10), absl::Seconds(9)).status();
   });
-  while (limiter.Snapshot().queued == 0) absl::SleepFor(absl::Milliseconds(1));
+  EXPECT_TRUE(WaitFor([&] { return limiter.Snapshot().queued > 0; }, "the waiter to queue"));
   clock.Advance(absl::Seconds(2));  // Only 8 s left: less than the 9 s the call needs.
   limiter.Release(held, AttemptResult::kSuccess);
   waiter.join();
@@ -273,7 +274,12 @@ std::vector<absl::Time> AdmitGreedily(RateLimiter& limiter, ManualClock& clock,
   std::vector<absl::Time> admitted;
   for (const absl::Time end = clock.Now() + duration; clock.Now() < end;
        clock.Advance(absl::Milliseconds(10))) {
-    while (true) {
+    // A limiter that never turns a try away would admit forever: bounded, and a failure.
+    for (int in_tick = 0;; ++in_tick) {
+      if (in_tick == 100000) {
+        ADD_FAILURE() << "the limiter admitted 100000 tries at " << clock.Now();
+        return admitted;
+      }
       absl::StatusOr<Permit> p = limiter.Acquire("s", 1, clock.Now());
       if (!p.ok()) break;
       admitted.push_back(clock.Now());
@@ -361,7 +367,7 @@ TEST(Limiter, FullQueueRefusesAtOnceWithRetryAfter) {
       if (s.code() == absl::StatusCode::kCancelled) ++cancelled_codes;
     });
   }
-  while (limiter.Snapshot().queued < 2) absl::SleepFor(absl::Milliseconds(1));
+  EXPECT_TRUE(WaitFor([&] { return limiter.Snapshot().queued >= 2; }, "both waiters to queue"));
   absl::StatusOr<Permit> refused = limiter.Acquire("s", 1, absl::InfiniteFuture());
   EXPECT_EQ(refused.status().code(), absl::StatusCode::kResourceExhausted);
   EXPECT_TRUE(IsAdmissionQueueFull(refused.status()));
@@ -398,7 +404,7 @@ TEST(Limiter, CallerThatGoesAwayLeavesTheQueueUnsent) {
     a.cancelled = [&gone] { return gone.load(); };
     status = limiter.Acquire("s", 1, absl::InfiniteFuture(), a).status();
   });
-  while (limiter.Snapshot().queued == 0) absl::SleepFor(absl::Milliseconds(1));
+  EXPECT_TRUE(WaitFor([&] { return limiter.Snapshot().queued > 0; }, "the waiter to queue"));
   gone = true;
   waiter.join();
   EXPECT_EQ(status.code(), absl::StatusCode::kCancelled);

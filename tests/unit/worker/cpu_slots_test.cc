@@ -9,6 +9,7 @@
 #include "absl/time/clock.h"
 #include "absl/time/time.h"
 #include "gtest/gtest.h"
+#include "tests/common/wait.h"
 
 namespace uavfarm::episode {
 namespace {
@@ -53,7 +54,7 @@ TEST(CpuSlotsTest, AYieldingThreadLetsAnotherCompute) {
     CpuSlots::Hold h(&slots);
     third_ran = true;
   });
-  while (slots.waiting() == 0) absl::SleepFor(absl::Milliseconds(1));
+  EXPECT_TRUE(WaitFor([&] { return slots.waiting() > 0; }, "a holder to wait for a slot"));
   EXPECT_FALSE(third_ran);
   {
     CpuSlots::Yield waiting;
@@ -68,7 +69,7 @@ TEST(CpuSlotsTest, RoomIsTheAverageUseOfTheSlotsNotTheMoment) {
     // A burst: the only slot is taken and someone waits, but only for a moment.
     CpuSlots::Hold hold(&slots);
     std::thread waiter([&] { CpuSlots::Hold h(&slots); });
-    while (slots.waiting() == 0) absl::SleepFor(absl::Milliseconds(1));
+    EXPECT_TRUE(WaitFor([&] { return slots.waiting() > 0; }, "a holder to wait for a slot"));
     EXPECT_TRUE(slots.HasRoom());
     absl::SleepFor(absl::Seconds(3));  // Held for three time constants: busy ~95 %.
     EXPECT_FALSE(slots.HasRoom());
@@ -99,7 +100,7 @@ TEST(CpuSlotsTest, WaitersAreCounted) {
   CpuSlots slots(1);
   auto hold = std::make_unique<CpuSlots::Hold>(&slots);
   std::thread waiter([&] { CpuSlots::Hold h(&slots); });
-  while (slots.waiting() == 0) absl::SleepFor(absl::Milliseconds(1));
+  EXPECT_TRUE(WaitFor([&] { return slots.waiting() > 0; }, "a holder to wait for a slot"));
   EXPECT_EQ(slots.waiting(), 1);
   hold.reset();
   waiter.join();
