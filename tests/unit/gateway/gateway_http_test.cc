@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <thread>
 #include <vector>
@@ -60,10 +61,43 @@ v1::ModelProfile FakeProfile(const FakeOpenAiServer& fake, const std::string& na
   return p;
 }
 
+// Real time plus every wait the gateway asked for, which passes at once: the retry waits are
+// observed exactly (what the gateway slept between which attempts) and cost no real time.
+// Now() is monotone because the waits only add to it.
+class RecordingClock : public Clock {
+ public:
+  // `requests_seen` is how many requests the provider has received so far.
+  explicit RecordingClock(std::function<int()> requests_seen)
+      : requests_seen_(std::move(requests_seen)) {}
+  absl::Time Now() override {
+    absl::MutexLock lock(&mu_);
+    return absl::Now() + slept_;
+  }
+  void SleepFor(absl::Duration d) override {
+    const int seen = requests_seen_();
+    absl::MutexLock lock(&mu_);
+    slept_ += d;
+    waits_[seen] += d;
+  }
+  // The total wait after the provider had seen n requests (and before request n + 1), by n.
+  std::map<int, absl::Duration> waits() {
+    absl::MutexLock lock(&mu_);
+    return waits_;
+  }
+
+ private:
+  const std::function<int()> requests_seen_;
+  absl::Mutex mu_;
+  absl::Duration slept_ ABSL_GUARDED_BY(mu_);
+  std::map<int, absl::Duration> waits_ ABSL_GUARDED_BY(mu_);
+};
+
 std::unique_ptr<Gateway> MakeGateway(std::vector<v1::ModelProfile> profiles,
                                      const std::string& cache_path = "",
-                                     v1::CacheMode mode = v1::CACHE_READ_WRITE) {
+                                     v1::CacheMode mode = v1::CACHE_READ_WRITE,
+                                     Clock* clock = RealClock::Get()) {
   GatewayOptions o;
+  o.clock = clock;
   for (auto& p : profiles) *o.config.add_profiles() = p;
   o.config.set_cache_path(cache_path);
   o.config.set_cache_mode(mode);
@@ -85,10 +119,6 @@ v1::CompleteRequest Req(const std::string& content, const std::string& sample_ke
   r.set_sample_key(sample_key);
   r.set_sweep_id(sweep);
   return r;
-}
-
-double Gap(const std::vector<testing::RecordedRequest>& r, size_t i) {
-  return absl::ToDoubleSeconds(r[i].at - r[i - 1].at);
 }
 
 const v1::ProfileStats* Row(const v1::StatsResponse& s, const std::string& profile,
@@ -154,20 +184,21 @@ TEST_F(GatewayHttpTest, RetriesServerErrorsWithTheSeededJitteredBackoff) {
   p.set_backoff_initial_s(0.1);
   p.set_backoff_max_s(0.4);
   fake_.Script({FakeStep::Error(500, "boom"), FakeStep::Error(503, "busy"), FakeStep::Success()});
-  auto gateway = MakeGateway({p});
+  RecordingClock clock([this] { return fake_.request_count(); });
+  auto gateway = MakeGateway({p}, "", v1::CACHE_READ_WRITE, &clock);
   absl::StatusOr<v1::CompleteResponse> r = gateway->Complete(Req("retry me"));
   ASSERT_TRUE(r.ok()) << r.status();
   EXPECT_EQ(r->attempts(), 3);
-  auto requests = fake_.requests();
-  ASSERT_EQ(requests.size(), 3u);
-  // The waits are the ones the call's seed gives, each within its full-jitter ceiling.
+  ASSERT_EQ(fake_.request_count(), 3);
+  // The waits are the ones the call's seed gives, each within its full-jitter ceiling, and
+  // each comes between the failed attempt and its retry.
   Backoff expected(absl::Seconds(0.1), absl::Seconds(0.4), BackoffSeed(r->cache_key()));
-  for (size_t i = 1; i < 3; ++i) {
-    const double wait = absl::ToDoubleSeconds(expected.Next(static_cast<int>(i - 1), std::nullopt));
-    EXPECT_LE(wait, 0.1 * (1 << (i - 1)) + 1e-9);
-    EXPECT_GE(Gap(requests, i), wait - 0.002) << "retry " << i;
-    EXPECT_LE(Gap(requests, i), wait + 0.25) << "retry " << i;
+  std::map<int, absl::Duration> waits;
+  for (int retry = 0; retry < 2; ++retry) {
+    waits[retry + 1] = expected.Next(retry, std::nullopt);
+    EXPECT_LE(waits[retry + 1], absl::Milliseconds(100) * (1 << retry)) << "retry " << retry;
   }
+  EXPECT_EQ(clock.waits(), waits);
   const v1::ProfileStats* row = Row(gateway->Stats({}), "gen", "sweep-1");
   ASSERT_NE(row, nullptr);
   EXPECT_EQ(row->retries(), 2);
@@ -177,13 +208,13 @@ TEST_F(GatewayHttpTest, RetriesServerErrorsWithTheSeededJitteredBackoff) {
 
 TEST_F(GatewayHttpTest, HonoursRetryAfterBeyondTheBackoffCap) {
   fake_.Script({FakeStep::Error(429, "slow down", {{"Retry-After", "1"}}), FakeStep::Success()});
-  auto gateway = MakeGateway({FakeProfile(fake_)});  // backoff cap 0.1 s
+  RecordingClock clock([this] { return fake_.request_count(); });
+  // Backoff cap 0.1 s.
+  auto gateway = MakeGateway({FakeProfile(fake_)}, "", v1::CACHE_READ_WRITE, &clock);
   absl::StatusOr<v1::CompleteResponse> r = gateway->Complete(Req("hint"));
   ASSERT_TRUE(r.ok()) << r.status();
-  auto requests = fake_.requests();
-  ASSERT_EQ(requests.size(), 2u);
-  EXPECT_GE(Gap(requests, 1), 1.0);
-  EXPECT_LT(Gap(requests, 1), 1.5);
+  ASSERT_EQ(fake_.request_count(), 2);
+  EXPECT_EQ(clock.waits(), (std::map<int, absl::Duration>{{1, absl::Seconds(1)}}));
   EXPECT_EQ(Row(gateway->Stats({}), "gen", "sweep-1")->rate_limited(), 1);
 }
 
@@ -197,28 +228,28 @@ TEST_F(GatewayHttpTest, ReadsTheHintOfEveryFailedAttempt) {
                                            {"x-ratelimit-reset-requests", "1.2s"},
                                            {"x-ratelimit-reset-tokens", "9m"}}),
                 FakeStep::Success()});
-  auto gateway = MakeGateway({FakeProfile(fake_)});
+  RecordingClock clock([this] { return fake_.request_count(); });
+  auto gateway = MakeGateway({FakeProfile(fake_)}, "", v1::CACHE_READ_WRITE, &clock);
   absl::StatusOr<v1::CompleteResponse> r = gateway->Complete(Req("hints"));
   ASSERT_TRUE(r.ok()) << r.status();
-  auto requests = fake_.requests();
-  ASSERT_EQ(requests.size(), 3u);
-  EXPECT_GE(Gap(requests, 1), 0.1);
-  EXPECT_LT(Gap(requests, 1), 0.6);
-  EXPECT_GE(Gap(requests, 2), 1.2);
-  EXPECT_LT(Gap(requests, 2), 2.0);  // The tokens reset (9 min) is not the exhausted budget.
+  ASSERT_EQ(fake_.request_count(), 3);
+  // Each hint in full (the jitter, at most 0.02 s, is below both); the tokens reset (9 min) is
+  // not the exhausted budget.
+  EXPECT_EQ(clock.waits(), (std::map<int, absl::Duration>{{1, absl::Milliseconds(100)},
+                                                          {2, absl::Milliseconds(1200)}}));
 }
 
 TEST_F(GatewayHttpTest, HintBeyondTheDeadlineFailsAtOnceWithTheReason) {
   fake_.Script({FakeStep::Error(429, "quota", {{"Retry-After", "107"}})});
-  auto gateway = MakeGateway({FakeProfile(fake_)});
+  RecordingClock clock([this] { return fake_.request_count(); });
+  auto gateway = MakeGateway({FakeProfile(fake_)}, "", v1::CACHE_READ_WRITE, &clock);
   v1::CompleteRequest req = Req("long wait");
   req.set_deadline_s(2);
-  const absl::Time start = absl::Now();
   absl::StatusOr<v1::CompleteResponse> r = gateway->Complete(req);
   EXPECT_EQ(r.status().code(), absl::StatusCode::kDeadlineExceeded);
   EXPECT_THAT(r.status().message(), HasSubstr("provider asked to wait 107"));
   EXPECT_THAT(r.status().message(), HasSubstr("HTTP 429"));
-  EXPECT_LT(absl::Now() - start, absl::Seconds(1));
+  EXPECT_TRUE(clock.waits().empty()) << "waited for a retry that could not be in time";
   EXPECT_EQ(fake_.request_count(), 1);
 }
 
@@ -343,12 +374,9 @@ TEST_F(GatewayHttpTest, ProviderNeverSeesMoreThanRpmOrTpmInASlidingWindow) {
   const absl::Duration w = absl::Milliseconds(900);
   EXPECT_LE(MaxSeen(requests, w, false), 6);
   EXPECT_LE(MaxSeen(requests, w, true), 400);
-  // And the limiter is not idle either: the last call arrives within half a window of the
-  // earliest time the binding limit allows.
-  const double tokens_per_call = static_cast<double>(requests[0].charged_tokens);
-  const double per_window = std::min(6.0, std::floor(400 / tokens_per_call));
-  const double span = absl::ToDoubleSeconds(requests.back().at - requests.front().at);
-  EXPECT_LT(span, (18 / per_window - 1) * 1.0 + 0.5);
+  // That the limiter is not idle either (admits at the earliest time the binding limit allows)
+  // is asserted exactly on a manual clock in limiter_test.cc (SpreadsTheMinutesQuota...), not
+  // here on real time.
 }
 
 TEST_F(GatewayHttpTest, CacheHitIsByteExactWithOriginalAccounting) {
