@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <set>
 
@@ -235,6 +236,67 @@ EmbeddedOptions SyntheticRun(const v1::SweepSpec& spec, const v1::GatewayConfig&
   return run;
 }
 
+// The planned episodes and the results of sweep `sweep_id` in the journal of `run_dir`.
+absl::Status ReadSweep(const std::string& run_dir, const std::string& sweep_id,
+                       std::vector<v1::EpisodeSpec>* episodes,
+                       std::vector<v1::EpisodeResult>* results) {
+  absl::StatusOr<std::unique_ptr<Journal>> journal = Journal::Open(run_dir + "/journal.db");
+  if (!journal.ok()) return journal.status();
+  absl::StatusOr<std::vector<v1::EpisodeSpec>> e = (*journal)->Episodes(sweep_id);
+  if (!e.ok()) return e.status();
+  absl::StatusOr<std::vector<v1::EpisodeResult>> r = (*journal)->Results(sweep_id);
+  if (!r.ok()) return r.status();
+  *episodes = *std::move(e);
+  *results = *std::move(r);
+  return absl::OkStatus();
+}
+
+// The estimate of profile `name` (`real` in the gateway config, null when it has none) from
+// the calls the synthetic run tallied; an earlier run's figures replace the synthetic tokens
+// where they have them.
+ProfileEstimate EstimateProfile(
+    const std::string& name, const v1::ModelProfile* real, const Tallies& tallies,
+    const CacheFigures& earlier,
+    const std::function<double(const std::string&, const std::string&)>& call_latency) {
+  ProfileEstimate p;
+  p.name = name;
+  p.configured = real != nullptr;
+  p.synthetic_provider = real != nullptr && real->provider() == "synthetic";
+  p.reasoning_model = real != nullptr && real->default_params().has_reasoning_effort();
+  double prompt = 0, completion = 0;
+  for (const std::string role : {kGenerator, kEvaluator, kSelfEvaluator}) {
+    auto t = tallies.find({name, role});
+    if (t == tallies.end()) continue;
+    const RoleTally& tally = t->second;
+    if (role == kGenerator) p.generator_calls = tally.calls;
+    if (role == kEvaluator) p.evaluator_calls = tally.calls;
+    if (role == kSelfEvaluator) p.self_evaluator_calls = tally.calls;
+    if (const CallFigures* f = earlier.Find(name, role); f != nullptr) {
+      prompt += tally.calls * f->prompt_tokens;
+      completion += tally.calls * f->completion_tokens;
+    } else {
+      prompt += static_cast<double>(tally.prompt_tokens);
+      completion += static_cast<double>(tally.completion_tokens);
+    }
+    p.latency_s += tally.calls * call_latency(name, role);
+  }
+  if (const CallFigures* f = earlier.Find(name, ""); f != nullptr) p.cached_replies = f->calls;
+  p.prompt_tokens = std::llround(prompt);
+  p.completion_tokens = std::llround(completion);
+  if (real != nullptr) {
+    p.usd =
+        (prompt * real->usd_per_mtok_input() + completion * real->usd_per_mtok_output()) / 1e6;
+    p.rpm = real->rpm();
+    p.tpm = real->tpm();
+    p.window_s = real->limit_window_s() > 0 ? real->limit_window_s() : 60;
+    p.max_concurrency = real->max_concurrency() > 0 ? real->max_concurrency() : 16;
+    if (p.rpm > 0) p.rpm_bound_s = p.calls() / p.rpm * p.window_s;
+    if (p.tpm > 0) p.tpm_bound_s = p.tokens() / p.tpm * p.window_s;
+    p.concurrency_bound_s = p.latency_s / p.max_concurrency;
+  }
+  return p;
+}
+
 // The wall time of the sweep: the largest of the computing time, the longest episode and each
 // profile's rate and concurrency bounds, and which of them it is.
 void BindWallTime(SweepEstimate* estimate) {
@@ -301,16 +363,9 @@ absl::StatusOr<SweepEstimate> EstimateSweep(const v1::SweepSpec& spec,
 
   std::vector<v1::EpisodeSpec> episodes;
   std::vector<v1::EpisodeResult> results;
-  {
-    absl::StatusOr<std::unique_ptr<Journal>> journal =
-        Journal::Open(result->run_dir + "/journal.db");
-    if (!journal.ok()) return journal.status();
-    absl::StatusOr<std::vector<v1::EpisodeSpec>> e = (*journal)->Episodes(result->sweep_id);
-    if (!e.ok()) return e.status();
-    absl::StatusOr<std::vector<v1::EpisodeResult>> r = (*journal)->Results(result->sweep_id);
-    if (!r.ok()) return r.status();
-    episodes = *std::move(e);
-    results = *std::move(r);
+  if (absl::Status read = ReadSweep(result->run_dir, result->sweep_id, &episodes, &results);
+      !read.ok()) {
+    return read;
   }
   absl::StatusOr<CacheFigures> synthetic = ReadCacheFigures(result->run_dir + "/llm-cache.sqlite");
   if (!synthetic.ok()) return synthetic.status();
@@ -380,43 +435,7 @@ absl::StatusOr<SweepEstimate> EstimateSweep(const v1::SweepSpec& spec,
   std::set<std::string> names(used.begin(), used.end());
   for (const auto& [key, tally] : tallies) names.insert(key.first);
   for (const std::string& name : names) {
-    ProfileEstimate p;
-    p.name = name;
-    const v1::ModelProfile* real = configured(name);
-    p.configured = real != nullptr;
-    p.synthetic_provider = real != nullptr && real->provider() == "synthetic";
-    p.reasoning_model = real != nullptr && real->default_params().has_reasoning_effort();
-    double prompt = 0, completion = 0;
-    for (const std::string role : {kGenerator, kEvaluator, kSelfEvaluator}) {
-      auto t = tallies.find({name, role});
-      if (t == tallies.end()) continue;
-      const RoleTally& tally = t->second;
-      if (role == kGenerator) p.generator_calls = tally.calls;
-      if (role == kEvaluator) p.evaluator_calls = tally.calls;
-      if (role == kSelfEvaluator) p.self_evaluator_calls = tally.calls;
-      if (const CallFigures* f = earlier.Find(name, role); f != nullptr) {
-        prompt += tally.calls * f->prompt_tokens;
-        completion += tally.calls * f->completion_tokens;
-      } else {
-        prompt += static_cast<double>(tally.prompt_tokens);
-        completion += static_cast<double>(tally.completion_tokens);
-      }
-      p.latency_s += tally.calls * call_latency(name, role);
-    }
-    if (const CallFigures* f = earlier.Find(name, ""); f != nullptr) p.cached_replies = f->calls;
-    p.prompt_tokens = std::llround(prompt);
-    p.completion_tokens = std::llround(completion);
-    if (real != nullptr) {
-      p.usd =
-          (prompt * real->usd_per_mtok_input() + completion * real->usd_per_mtok_output()) / 1e6;
-      p.rpm = real->rpm();
-      p.tpm = real->tpm();
-      p.window_s = real->limit_window_s() > 0 ? real->limit_window_s() : 60;
-      p.max_concurrency = real->max_concurrency() > 0 ? real->max_concurrency() : 16;
-      if (p.rpm > 0) p.rpm_bound_s = p.calls() / p.rpm * p.window_s;
-      if (p.tpm > 0) p.tpm_bound_s = p.tokens() / p.tpm * p.window_s;
-      p.concurrency_bound_s = p.latency_s / p.max_concurrency;
-    }
+    ProfileEstimate p = EstimateProfile(name, configured(name), tallies, earlier, call_latency);
     estimate.calls += p.calls();
     estimate.tokens += p.tokens();
     estimate.usd += p.usd;
