@@ -354,6 +354,8 @@ std::vector<std::string> PyReadLines(absl::string_view text) {
   return lines;
 }
 
+// Long for a reason: one function, like NL_observation and numerical_observation in
+// evaluate.py, so the two read side by side.
 PublishedOutcome ObservePublished(absl::string_view code, const v1::Task& task,
                                   PublishedFormat format, const PublishedBehaviour& b,
                                   const script::Limits& limits, script::SkillHost* host,
@@ -488,6 +490,8 @@ PublishedOutcome ObservePublished(absl::string_view code, const v1::Task& task,
   return out;
 }
 
+// Long for a reason: one function, like evaluate_task in evaluate.py, so the two read side by
+// side.
 PublishedOutcome ScorePublished(absl::string_view code, const v1::Task& task,
                                 const PublishedBehaviour& b, const scoring::Preset& preset,
                                 const ScorerContext& context, const script::Limits& limits,
