@@ -14,6 +14,7 @@
 #include "gtest/gtest.h"
 #include "sim_worker/episode/llm_client.h"
 #include "sim_worker/worker/pull_loop.h"
+#include "tests/common/wait.h"
 
 namespace uavfarm::coordinator {
 namespace {
@@ -383,7 +384,8 @@ TEST(FarmTest, RestartedCoordinatorResumesFromItsJournal) {
     SeedRunner runner(absl::Milliseconds(20));
     worker::PullLoop w(farm.channel, &runner, WorkerOptions("w"));
     std::thread t([&] { w.Run(); });
-    while (farm.server->journal()->Counts(sweep_id)->done < 3) absl::SleepFor(absl::Milliseconds(5));
+    EXPECT_TRUE(WaitFor([&] { return farm.server->journal()->Counts(sweep_id)->done >= 3; },
+                        "three episodes done"));
     w.Stop();
     t.join();
   }
@@ -499,7 +501,7 @@ TEST(FarmTest, StoppingALoopCancelsEveryEpisodeInFlight) {
   o.window = std::make_shared<worker::InFlightWindow>(8, 8);
   worker::PullLoop loop(farm.channel, &runner, o);
   std::thread t([&] { loop.Run(); });
-  while (loop.peak_in_flight() < 8) absl::SleepFor(absl::Milliseconds(5));
+  EXPECT_TRUE(WaitFor([&] { return loop.peak_in_flight() >= 8; }, "eight episodes in flight"));
   loop.Stop();
   t.join();  // Returns although each episode would take a minute.
   EXPECT_EQ(runner.runs, 0);
