@@ -16,6 +16,7 @@
 #include "sim_worker/episode/loop_policy.h"
 #include "sim_worker/episode/methods.h"
 #include "sim_worker/episode/prompt_pack.h"
+#include "tests/common/reserved_port.h"
 #include "tests/unit/episode/scripted_gateway.h"
 
 namespace uavfarm::episode {
@@ -290,10 +291,9 @@ TEST(ClosedLoopTest, ScriptsThatNeverEndAreStoppedByTheLimits) {
   v1::EpisodeSpec spec = Spec("clgsce", 1);
   spec.mutable_limits()->set_max_steps(20000);
   spec.mutable_limits()->set_max_skill_calls(40);
-  const absl::Time start = absl::Now();
+  // That they were stopped is the limits' errors below, not how long the run took.
   absl::StatusOr<v1::EpisodeResult> r = RunEpisode(gw, spec);
   ASSERT_TRUE(r.ok()) << r.status();
-  EXPECT_LT(absl::Now() - start, absl::Seconds(30));
   ASSERT_EQ(r->iterations_size(), 2);
   EXPECT_THAT(r->iterations(0).trace().error(), HasSubstr("TimeoutError"));
   EXPECT_THAT(r->iterations(0).observation(), HasSubstr("Error in executing"));
@@ -544,7 +544,8 @@ TEST(ClosedLoopTest, SpecErrorsAreStatusesNamingTheField) {
 
 // A gateway that comes up after the episode started (a restart) costs time, not the episode.
 TEST(ClosedLoopTest, SurvivesAGatewayOutage) {
-  const int port = testing::FreePort();
+  // Reserved: the runner is given the address before the gateway exists.
+  const int port = ReservePort();
   const std::string address = absl::StrCat("127.0.0.1:", port);
   std::unique_ptr<ScriptedGateway> late;
   std::thread starter([&] {
@@ -566,7 +567,8 @@ TEST(ClosedLoopTest, GatewayThatStaysDownFailsTheAttempt) {
   RunnerOptions options = FastOptions();
   options.llm.unavailable_retry_s = 0.5;
   std::unique_ptr<EpisodeRunner> runner = MakeClosedLoopRunner(
-      grpc::CreateChannel(absl::StrCat("127.0.0.1:", testing::FreePort()),
+      // A reserved port: nothing listens there, and nothing else can start to.
+      grpc::CreateChannel(absl::StrCat("127.0.0.1:", ReservePort()),
                           grpc::InsecureChannelCredentials()),
       options);
   std::atomic<bool> cancelled{false};

@@ -1,8 +1,5 @@
 #include "tests/unit/episode/scripted_gateway.h"
 
-#include <arpa/inet.h>
-#include <netinet/in.h>
-#include <sys/socket.h>
 #include <unistd.h>
 
 #include <map>
@@ -105,20 +102,6 @@ void ScriptedGateway::Stop() {
 
 std::shared_ptr<grpc::Channel> ScriptedGateway::Channel() const {
   return grpc::CreateChannel(target(), grpc::InsecureChannelCredentials());
-}
-
-int FreePort() {
-  int fd = socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in addr{};
-  addr.sin_family = AF_INET;
-  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  addr.sin_port = 0;
-  bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof(addr));
-  socklen_t len = sizeof(addr);
-  getsockname(fd, reinterpret_cast<sockaddr*>(&addr), &len);
-  const int port = ntohs(addr.sin_port);
-  close(fd);
-  return port;
 }
 
 std::string Fenced(const std::string& code) {

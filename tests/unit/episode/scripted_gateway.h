@@ -66,9 +66,6 @@ class ScriptedGateway {
   std::unique_ptr<gateway::GatewayServer> server_;
 };
 
-// A free TCP port on 127.0.0.1 (bound and released), for a gateway started later.
-int FreePort();
-
 // A reply with the script in a fenced block, as an LLM writes it.
 std::string Fenced(const std::string& code);
 
