@@ -156,7 +156,7 @@ absl::StatusOr<EmbeddedResult> RunEmbedded(const v1::SweepSpec& input,
   }
 
   CoordinatorOptions copts;
-  copts.lease_ttl_s = options.lease_ttl_s;
+  copts.lease_ttl = options.lease_ttl;
   copts.max_episodes_per_sweep = options.max_episodes;
   copts.max_open_sweeps = 0;  // The run's journal holds its one sweep.
   copts.context = LocalSpecContext((*gateway)->gateway().config());

@@ -22,6 +22,7 @@
 #include <string>
 
 #include "absl/status/statusor.h"
+#include "absl/time/time.h"
 #include "coordinator/planner.h"
 #include "uavfarm/v1/farm.pb.h"
 #include "uavfarm/v1/gateway_config.pb.h"
@@ -43,7 +44,7 @@ struct EmbeddedOptions {
   // Before anything runs, check that every profile the spec uses can serve (Provider::Check);
   // a failure ends the run with FAILED_PRECONDITION naming the profile and the cause.
   bool preflight = true;
-  double lease_ttl_s = 30;
+  absl::Duration lease_ttl = absl::Seconds(30);
   // A spec expanding to more episodes is refused before anything is written.
   int64_t max_episodes = kDefaultMaxEpisodesPerSweep;
   FILE* progress = stderr;        // Progress bar; nullptr = quiet.

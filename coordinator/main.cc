@@ -17,8 +17,9 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
-#include "base/log.h"
+#include "absl/time/time.h"
 #include "base/file.h"
+#include "base/log.h"
 #include "base/rpc/env_flags.h"
 #include "base/rpc/rpc_security.h"
 #include "base/version.h"
@@ -90,10 +91,11 @@ int main(int argc, char** argv) {
   rpc.max_message_bytes = std::max(1, absl::GetFlag(FLAGS_max_message_mb)) << 20;
 
   uavfarm::coordinator::CoordinatorOptions options;
-  options.lease_ttl_s = absl::GetFlag(FLAGS_lease_ttl);
-  if (!(options.lease_ttl_s > 0)) {
+  const double lease_ttl_s = absl::GetFlag(FLAGS_lease_ttl);
+  if (!(lease_ttl_s > 0)) {
     return Fail(absl::InvalidArgumentError("--lease_ttl must be a positive number of seconds"));
   }
+  options.lease_ttl = absl::Seconds(lease_ttl_s);
   options.finisher = uavfarm::coordinator::MakeReportFinisher(absl::GetFlag(FLAGS_run_root));
   options.max_episodes_per_sweep = absl::GetFlag(FLAGS_max_episodes_per_sweep);
   options.max_open_sweeps = absl::GetFlag(FLAGS_max_open_sweeps);
@@ -127,7 +129,7 @@ int main(int argc, char** argv) {
                    ? (rpc.security.tls_client_ca_file.empty() ? "tls" : "mutual tls")
                    : "plaintext",
                token->empty() ? "no token" : "bearer token required",
-               absl::GetFlag(FLAGS_journal).c_str(), options.lease_ttl_s,
+               absl::GetFlag(FLAGS_journal).c_str(), lease_ttl_s,
                (*server)->health_address().empty() ? "" : ", health on ",
                (*server)->health_address().c_str(),
                metrics_note.c_str(), env_note.c_str()));

@@ -5,6 +5,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/time/clock.h"
+#include "absl/time/time.h"
 #include "base/log.h"
 #include "base/rpc/status.h"
 #include "coordinator/planner.h"
@@ -12,13 +13,14 @@
 namespace uavfarm::coordinator {
 namespace {
 
-double WallSeconds() { return absl::ToDoubleSeconds(absl::Now() - absl::UnixEpoch()); }
+// The journal stores wall times as seconds since the Unix epoch, and durations as seconds.
+double JournalTime(absl::Time t) { return absl::ToDoubleSeconds(t - absl::UnixEpoch()); }
 
 }  // namespace
 
 CoordinatorService::CoordinatorService(Journal* journal, CoordinatorOptions options)
     : journal_(journal), options_(std::move(options)) {
-  if (!options_.now) options_.now = WallSeconds;
+  if (!options_.now) options_.now = absl::Now;
 }
 
 grpc::Status CoordinatorService::SubmitSweep(grpc::ServerContext*,
@@ -53,7 +55,7 @@ grpc::Status CoordinatorService::SubmitSweep(grpc::ServerContext*,
       PlanEpisodes(*loaded, sweep_id, max_episodes);
   if (!episodes.ok()) return rpc::ToGrpcStatus(episodes.status());
   absl::Status created =
-      journal_->CreateSweep(sweep_id, request->spec(), *episodes, options_.now());
+      journal_->CreateSweep(sweep_id, request->spec(), *episodes, JournalTime(options_.now()));
   if (!created.ok() && created.code() != absl::StatusCode::kAlreadyExists) {
     return rpc::ToGrpcStatus(created);
   }
@@ -85,8 +87,8 @@ absl::StatusOr<v1::SweepStatus> CoordinatorService::Status(const std::string& sw
       f->set_episodes(n);
     }
   }
-  const double now = options_.now();
-  const double end = row->finished_at > 0 ? row->finished_at : now;
+  const absl::Time now = options_.now();
+  const double end = row->finished_at > 0 ? row->finished_at : JournalTime(now);
   s.set_elapsed_s(end - row->submitted_at);
   absl::MutexLock lock(&mu_);
   const Tally* tally = TallyFor(sweep_id);
@@ -96,15 +98,15 @@ absl::StatusOr<v1::SweepStatus> CoordinatorService::Status(const std::string& sw
   int finished_here = 0;
   for (const auto& [worker, stats] : tally->worker_done) {
     finished_here += stats.first;
-    const double minutes = std::max(1e-9, (now - stats.second) / 60);
+    const double minutes = std::max(1e-9, absl::ToDoubleMinutes(now - stats.second));
     (*s.mutable_worker_rates())[worker] = stats.first / minutes;
   }
   // ETA from the throughput seen by this coordinator process (a restart starts afresh).
   const int remaining = counts->pending + counts->running;
   if (finished_here > 0 && remaining > 0) {
-    double first = now;
+    absl::Time first = now;
     for (const auto& [worker, stats] : tally->worker_done) first = std::min(first, stats.second);
-    const double rate = finished_here / std::max(1e-9, now - first);
+    const double rate = finished_here / std::max(1e-9, absl::ToDoubleSeconds(now - first));
     s.set_eta_s(remaining / rate);
   }
   return s;
@@ -123,7 +125,8 @@ CoordinatorService::Tally* CoordinatorService::TallyFor(const std::string& sweep
   return &tally;
 }
 
-void CoordinatorService::AddToTally(Tally* tally, const v1::EpisodeResult& result, double now) {
+void CoordinatorService::AddToTally(Tally* tally, const v1::EpisodeResult& result,
+                                    absl::Time now) {
   if (tally->counted.insert(result.episode_id()).second) tally->usage.Add(result);
   auto [entry, inserted] = tally->worker_done.try_emplace(result.worker_id(), 0, now);
   ++entry->second.first;
@@ -159,7 +162,7 @@ grpc::Status CoordinatorService::WatchSweep(grpc::ServerContext* context,
     // Progress every interval, but the end of a sweep at once: a client waiting for the
     // report should not wait for the next tick.
     absl::MutexLock lock(&state_mu_);
-    const absl::Time next = absl::Now() + absl::Seconds(options_.watch_interval_s);
+    const absl::Time next = absl::Now() + options_.watch_interval;
     while (state_changes_ == seen && !shutting_down_ && absl::Now() < next) {
       state_changed_.WaitWithDeadline(&state_mu_, next);
     }
@@ -170,7 +173,7 @@ grpc::Status CoordinatorService::WatchSweep(grpc::ServerContext* context,
 grpc::Status CoordinatorService::CancelSweep(grpc::ServerContext*,
                                              const v1::CancelSweepRequest* request,
                                              v1::CancelSweepResponse* response) {
-  absl::StatusOr<int> n = journal_->Cancel(request->sweep_id(), options_.now());
+  absl::StatusOr<int> n = journal_->Cancel(request->sweep_id(), JournalTime(options_.now()));
   if (!n.ok()) return rpc::ToGrpcStatus(n.status());
   NoteSweepStateChanged();
   response->set_cancelled(*n);
@@ -197,7 +200,8 @@ grpc::Status CoordinatorService::LeaseEpisodes(grpc::ServerContext*,
   }
   const int max = std::clamp(request->max_episodes(), 1, 64);
   absl::StatusOr<std::vector<LeaseRow>> leases =
-      journal_->Lease(request->worker_id(), max, options_.now(), options_.lease_ttl_s);
+      journal_->Lease(request->worker_id(), max, JournalTime(options_.now()),
+                      absl::ToDoubleSeconds(options_.lease_ttl));
   if (!leases.ok()) return rpc::ToGrpcStatus(leases.status());
   if (leases->empty()) FinishIdleSweeps();
   for (LeaseRow& row : *leases) {
@@ -209,7 +213,7 @@ grpc::Status CoordinatorService::LeaseEpisodes(grpc::ServerContext*,
     v1::Lease* lease = response->add_leases();
     lease->set_lease_id(row.lease_id);
     *lease->mutable_episode() = std::move(row.episode);
-    lease->set_ttl_s(options_.lease_ttl_s);
+    lease->set_ttl_s(absl::ToDoubleSeconds(options_.lease_ttl));
   }
   return grpc::Status::OK;
 }
@@ -219,7 +223,8 @@ grpc::Status CoordinatorService::Heartbeat(grpc::ServerContext*,
                                            v1::HeartbeatResponse* response) {
   std::vector<std::string> ids(request->lease_ids().begin(), request->lease_ids().end());
   absl::StatusOr<std::vector<std::string>> lost =
-      journal_->Heartbeat(request->worker_id(), ids, options_.now(), options_.lease_ttl_s);
+      journal_->Heartbeat(request->worker_id(), ids, JournalTime(options_.now()),
+                          absl::ToDoubleSeconds(options_.lease_ttl));
   if (!lost.ok()) return rpc::ToGrpcStatus(lost.status());
   for (std::string& id : *lost) response->add_expired_lease_ids(std::move(id));
   return grpc::Status::OK;
@@ -236,8 +241,9 @@ grpc::Status CoordinatorService::ReportEpisode(grpc::ServerContext*,
     return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT,
                         "result status must be EPISODE_DONE or EPISODE_FAILED");
   }
-  const double now = options_.now();
-  absl::StatusOr<CommitOutcome> outcome = journal_->Commit(request->lease_id(), result, now);
+  const absl::Time now = options_.now();
+  absl::StatusOr<CommitOutcome> outcome =
+      journal_->Commit(request->lease_id(), result, JournalTime(now));
   if (!outcome.ok()) return rpc::ToGrpcStatus(outcome.status());
   if (*outcome == CommitOutcome::kUnknownLease) {
     return grpc::Status(grpc::StatusCode::NOT_FOUND,
@@ -287,7 +293,7 @@ absl::Status CoordinatorService::MaybeFinish(const std::string& sweep_id) {
     if (!results.ok()) return results.status();
     if (absl::Status s = options_.finisher(journal_, *row, *results); !s.ok()) return s;
   }
-  absl::StatusOr<bool> finished = journal_->FinishIfComplete(sweep_id, options_.now());
+  absl::StatusOr<bool> finished = journal_->FinishIfComplete(sweep_id, JournalTime(options_.now()));
   if (finished.ok() && *finished) NoteSweepStateChanged();
   return finished.status();
 }

@@ -18,6 +18,7 @@
 
 #include "absl/container/flat_hash_set.h"
 #include "absl/synchronization/mutex.h"
+#include "absl/time/time.h"
 #include "coordinator/journal.h"
 #include "coordinator/planner.h"
 #include "coordinator/report.h"
@@ -27,8 +28,8 @@
 namespace uavfarm::coordinator {
 
 struct CoordinatorOptions {
-  double lease_ttl_s = 30;        // Lease lifetime without a heartbeat.
-  double watch_interval_s = 0.5;  // WatchSweep update period.
+  absl::Duration lease_ttl = absl::Seconds(30);             // Lifetime without a heartbeat.
+  absl::Duration watch_interval = absl::Milliseconds(500);  // WatchSweep update period.
   SpecContext context;            // Names specs are checked against.
   // Bounds on what one submitter may ask for, checked before anything is planned or written:
   // a sweep's episodes (from the grid's dimensions), sweeps running at once (a re-submitted
@@ -40,8 +41,8 @@ struct CoordinatorOptions {
   // finished while no report was stored). Writes the report; its error is logged, not fatal.
   std::function<absl::Status(Journal*, const SweepRow&, const std::vector<v1::EpisodeResult>&)>
       finisher;
-  // Wall clock in seconds; replaceable in tests. Only leases and progress use it.
-  std::function<double()> now;
+  // Wall clock; replaceable in tests. Only leases and progress use it.
+  std::function<absl::Time()> now;
 };
 
 class CoordinatorService final : public v1::Coordinator::Service {
@@ -84,14 +85,14 @@ class CoordinatorService final : public v1::Coordinator::Service {
     // Episodes in `usage`: the tally is rebuilt from the journal, which may already hold the
     // report being added (and any that raced it), so each episode is counted once by id.
     absl::flat_hash_set<std::string> counted;
-    std::map<std::string, std::pair<int, double>> worker_done;  // worker -> (count, first t)
+    std::map<std::string, std::pair<int, absl::Time>> worker_done;  // worker -> (count, first)
   };
 
   absl::StatusOr<v1::SweepStatus> Status(const std::string& sweep_id);
   absl::Status MaybeFinish(const std::string& sweep_id);
   // MaybeFinish for every running sweep; failures are logged.
   void FinishIdleSweeps();
-  void AddToTally(Tally* tally, const v1::EpisodeResult& result, double now);
+  void AddToTally(Tally* tally, const v1::EpisodeResult& result, absl::Time now);
   Tally* TallyFor(const std::string& sweep_id) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
   // Wakes WatchSweep streams early: a sweep finished or was cancelled, or shutdown began.
   void NoteSweepStateChanged();

@@ -63,11 +63,11 @@ Farm& TheFarm() {
     if (!journal.ok()) __builtin_trap();
     f->journal = std::move(*journal);
     CoordinatorOptions options;
-    options.lease_ttl_s = 5;
+    options.lease_ttl = absl::Seconds(5);
     options.max_episodes_per_sweep = 64;  // Keeps each input fast; bounds are checked anyway.
     options.max_open_sweeps = 8;
     options.max_spec_bytes = 1 << 16;
-    options.now = [f] { return f->clock; };
+    options.now = [f] { return absl::UnixEpoch() + absl::Seconds(f->clock); };
     f->service = std::make_unique<CoordinatorService>(f->journal.get(), options);
     return f;
   }();

@@ -283,7 +283,8 @@ TEST(FarmTest, ProgressCountsAReportMadeBeforeAnyStatusOnce) {
 
 TEST(FarmTest, AWatcherSeesTheEndOfASweepAtOnceNotAtItsNextTick) {
   CoordinatorOptions options;
-  options.watch_interval_s = 60;  // Progress ticks far apart; the end must not wait for one.
+  // Progress ticks far apart; the end must not wait for one.
+  options.watch_interval = absl::Seconds(60);
   Farm farm(options);
   const v1::SubmitSweepResponse resp = farm.Submit(SmallSpec(1));
 
@@ -312,7 +313,7 @@ TEST(FarmTest, AWatcherSeesTheEndOfASweepAtOnceNotAtItsNextTick) {
 
 TEST(FarmTest, ALostWorkersLeaseExpiresAndAnotherWorkerRedoesIt) {
   CoordinatorOptions options;
-  options.lease_ttl_s = 0.6;
+  options.lease_ttl = absl::Milliseconds(600);
   Farm farm(options);
   v1::SweepSpec spec = SmallSpec(1);
   spec.set_task_filter("1");
@@ -376,7 +377,7 @@ TEST(FarmTest, RestartedCoordinatorResumesFromItsJournal) {
   const std::string journal = FreshJournal();
   std::string sweep_id;
   CoordinatorOptions options;
-  options.lease_ttl_s = 1;  // The stopped worker's lease expires quickly.
+  options.lease_ttl = absl::Seconds(1);  // The stopped worker's lease expires quickly.
   {
     Farm farm(options, journal);
     sweep_id = farm.Submit(SmallSpec(1)).sweep_id();
