@@ -428,7 +428,8 @@ TEST(EvalAccuracyCommandTest, KeepsTheGatewaysCallLogOffTheTerminal) {
   };
   const std::vector<std::string> err = lines(dir / "err.txt");
   ASSERT_EQ(err.size(), 1u) << ::testing::PrintToString(err);
-  EXPECT_THAT(err[0], HasSubstr("160 gateway calls answered (each logged in --eval_log)"));
+  // One info event of the log naming the count and the file, not a line per call.
+  EXPECT_THAT(err[0], HasSubstr("INFO eval-accuracy: gateway calls answered calls=160 log="));
   EXPECT_EQ(lines(dir / "gateway.log").size(), 160u);
   EXPECT_THAT(lines(dir / "out.md"), ::testing::Contains(HasSubstr("| configuration |")));
 }
