@@ -257,7 +257,7 @@ bool Fsum(Evaluator& ev, Args& args, Kwargs& kwargs, Value* out) {
   // Neumaier summation: close to CPython's exact fsum for the values scripts use.
   double sum = 0, c = 0;
   for (const Value& v : items) {
-    double x;
+    double x = 0;  // Set by ToDouble; GCC at -O3 cannot see that.
     if (!ToDouble(ev, v, &x)) return false;
     double t = sum + x;
     if (std::fabs(sum) >= std::fabs(x)) {
