@@ -241,8 +241,6 @@ class Evaluator {
   // The instance for a pending error (created for errors the interpreter raised).
   bool ExceptionInstance(PendingError* error, Value* out);
   bool ExceptionMatches(const Value& exception, const Value& spec, bool* out);
-  bool CallMethod(const Value& self, const std::string& name, Args& args, Value* out,
-                  bool* found);
   bool ExecImport(const ImportStmt& s);
   bool ExecImportFrom(const ImportFromStmt& s);
   bool ExecDel(const Expr& target);
