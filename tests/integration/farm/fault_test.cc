@@ -20,7 +20,6 @@ namespace uavfarm {
 namespace {
 
 using ::testing::HasSubstr;
-using testing::FreePort;
 using testing::Process;
 using testing::WaitForPort;
 
@@ -52,7 +51,9 @@ class Farm {
       : dir_((std::filesystem::path(::testing::TempDir()) /
               absl::StrCat("farm-", name, "-", getpid()))
                  .string()),
-        cport_(FreePort()), gport_(FreePort()) {
+        // Reserved, not bound to 0 and read back: the workers are given both addresses before
+        // the services start, and the coordinator restarts on its address.
+        cport_(ReservePort()), gport_(ReservePort()) {
     std::error_code ec;
     std::filesystem::remove_all(dir_, ec);
     std::filesystem::create_directories(dir_);
@@ -69,7 +70,7 @@ class Farm {
     gateway_ = std::make_unique<Process>(
         std::vector<std::string>{kBin + "/uavfarm-gateway", "--config=" + dir_ + "/gateway.textproto",
                                  absl::StrCat("--grpc_address=127.0.0.1:", gport_),
-                                 absl::StrCat("--http_address=127.0.0.1:", FreePort())},
+                                 "--http_address=127.0.0.1:0"},  // Unused here: any port.
         dir_ + "/gateway.log");
     ASSERT_TRUE(WaitForPort(gport_, 30)) << "gateway did not start";
   }

@@ -15,6 +15,8 @@
 #include <thread>
 #include <vector>
 
+#include "tests/common/reserved_port.h"
+
 extern char** environ;
 
 namespace uavfarm::testing {
@@ -73,20 +75,6 @@ class Process {
   bool exited_ = false;
   int status_ = 0;
 };
-
-// A TCP port on 127.0.0.1 that was free a moment ago.
-inline int FreePort() {
-  int fd = socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in addr{};
-  addr.sin_family = AF_INET;
-  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr);
-  socklen_t len = sizeof addr;
-  getsockname(fd, reinterpret_cast<sockaddr*>(&addr), &len);
-  const int port = ntohs(addr.sin_port);
-  close(fd);
-  return port;
-}
 
 // True once something accepts connections on 127.0.0.1:port, within `seconds`.
 inline bool WaitForPort(int port, double seconds) {

@@ -61,11 +61,17 @@ int64_t QueryJournal(const fs::path& journal, const std::string& sql) {
   return value;
 }
 
-// Waits (polling) until `ready` holds or the process has exited; returns whether it held.
+// Waits (polling) until `ready` holds, the process has exited or five minutes have passed (a
+// bound on a process that hangs, not a timing assertion); returns whether it held.
 template <typename Ready>
 bool WaitUntil(Process& p, Ready ready) {
+  const auto give_up = std::chrono::steady_clock::now() + std::chrono::minutes(5);
   while (p.running()) {
     if (ready()) return true;
+    if (std::chrono::steady_clock::now() > give_up) {
+      ADD_FAILURE() << "timed out after 5 minutes waiting for the process's progress";
+      return false;
+    }
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
   return false;
@@ -272,7 +278,9 @@ TEST_F(RunCliTest, AStorageErrorStopsTheRunAndARerunWithRoomResumes) {
 // sweep) is reconnected to, and submit ends only when the sweep does (here: cancelled). A
 // cancelled sweep is resumed with `uavfarm resume ID`.
 TEST_F(RunCliTest, SubmitFollowsItsSweepAcrossACoordinatorRestart) {
-  const int port = FreePort();
+  // Reserved rather than bound to 0 and read from --port_file: the restarted coordinator must
+  // come back on the address submit follows, after the first one's port was released.
+  const int port = ReservePort();
   const std::string addr = absl::StrCat("127.0.0.1:", port);
   const std::vector<std::string> coordinator = {
       std::string(UAVFARM_BIN_DIR) + "/uavfarm-coordinator", "--listen=" + addr,
