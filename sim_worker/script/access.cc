@@ -211,7 +211,7 @@ bool Evaluator::GetSlice(const Value& obj, const Value& lower, const Value& uppe
       *res = def;
       return true;
     }
-    int64_t x;
+    int64_t x = 0;  // Set by as_index; GCC at -O3 cannot see that.
     if (!as_index(v, &x)) return false;
     if (x < 0) {
       x = x < -length ? (step < 0 ? -1 : 0) : x + length;
