@@ -103,6 +103,145 @@ absl::Status RefuseUnforwardable(const v1::ModelProfile& profile, const Provider
       absl::StrJoin(fields, "', '"), "'"));
 }
 
+// What a call may cost, estimated before it is sent.
+struct CallEstimate {
+  int64_t prompt_tokens;
+  // The budget reserves the worst case, not the typical one: a reply may run to the model's
+  // completion limit when the request sets no max_tokens.
+  int64_t completion_worst_case;
+  int64_t tokens;  // What the limiter admits against (prompt + typical completion).
+  double cost_usd;  // The worst case's.
+};
+
+CallEstimate EstimateCall(const v1::CompleteRequest& request, const v1::SamplingParams& params,
+                          const v1::ModelProfile& config) {
+  CallEstimate e;
+  e.prompt_tokens = EstimatePromptTokens(request);
+  // n choices are n completions (and the prompt billed once).
+  const int64_t choices = RequestedChoices(request);
+  const int64_t completion_estimate =
+      choices *
+      (params.has_max_tokens() ? params.max_tokens() : config.completion_tokens_estimate());
+  e.tokens = e.prompt_tokens + completion_estimate;
+  e.completion_worst_case =
+      choices * (params.has_max_tokens() ? params.max_tokens() : WorstCaseCompletionTokens(config));
+  e.cost_usd = CostUsd(config, e.prompt_tokens, e.completion_worst_case);
+  return e;
+}
+
+// NormalizeGatewayConfig gives every profile an attempt timeout, so a hung attempt is cut and
+// retried instead of using up the whole call.
+absl::Time AttemptDeadline(const v1::ModelProfile& config, absl::Time started,
+                           absl::Time deadline) {
+  if (config.attempt_timeout_s() <= 0) return deadline;
+  return std::min(deadline, started + absl::Seconds(config.attempt_timeout_s()));
+}
+
+// A stream without usage: the tokens are unknown, so the call keeps its reservation (the worst
+// case) as its spend; the usage reported is the estimate.
+void ChargeWorstCaseForUnreportedUsage(const CallEstimate& estimate,
+                                       const v1::ModelProfile& config, const std::string& key,
+                                       ProviderReply& reply) {
+  reply.prompt_tokens = estimate.prompt_tokens;
+  reply.completion_tokens = estimate.completion_worst_case;
+  LogLine(base::LogLevel::kWarning,
+          absl::StrCat("stream profile=", config.name(), " key=", key.substr(0, 12),
+                       " reported no usage; charged the reserved worst case"));
+}
+
+// Settles a metered call's reservation against what it spent, however the call ends.
+struct SettleOnExit {
+  Accounting& accounting;
+  const std::string& sweep;
+  double estimate;
+  double& spent;
+  bool active;
+  ~SettleOnExit() {
+    if (active) accounting.Settle(sweep, estimate, spent);
+  }
+};
+
+// `status` with the previous attempt's error appended, if there was one.
+absl::Status WithLastError(const absl::Status& status, const absl::Status& last_error) {
+  if (last_error.ok()) return status;
+  return absl::Status(status.code(),
+                      absl::StrCat(status.message(), "; last error: ", last_error.message()));
+}
+
+// The response of a successful attempt.
+v1::CompleteResponse ResponseOf(AttemptOutcome& outcome, const v1::ModelProfile& config,
+                                const std::string& key, int attempt, absl::Duration latency,
+                                absl::Duration queued, double spent) {
+  v1::CompleteResponse response;
+  response.set_content(std::move(outcome.reply.content));
+  response.mutable_usage()->set_prompt_tokens(outcome.reply.prompt_tokens);
+  response.mutable_usage()->set_completion_tokens(outcome.reply.completion_tokens);
+  response.mutable_usage()->set_reasoning_tokens(outcome.reply.reasoning_tokens);
+  response.set_cost_usd(spent);
+  response.set_latency_s(outcome.reply.latency_s > 0 ? outcome.reply.latency_s
+                                                      : absl::ToDoubleSeconds(latency));
+  response.set_attempts(attempt);
+  response.set_cache_hit(false);
+  response.set_model(outcome.reply.model.empty() ? config.model() : outcome.reply.model);
+  response.set_finish_reason(std::move(outcome.reply.finish_reason));
+  response.set_provider_json(std::move(outcome.reply.provider_json));
+  response.set_provider_request_id(std::move(outcome.reply.request_id));
+  response.set_cache_key(key);
+  response.set_queued_s(absl::ToDoubleSeconds(queued));
+  return response;
+}
+
+// Why a call stopped retrying because the next attempt would start after `deadline`.
+absl::Status RetryPastDeadlineError(const v1::ModelProfile& config, const AttemptOutcome& outcome,
+                                    absl::Duration wait, absl::Duration left, int attempt,
+                                    const absl::Status& last_error) {
+  absl::Status late = absl::DeadlineExceededError(absl::StrCat(
+      "profile '", config.name(), "': the next retry would start after the deadline (",
+      outcome.retry_hint ? "provider asked to wait " : "backoff ", Seconds(wait), ", ",
+      Seconds(std::max(absl::ZeroDuration(), left)), " left) after ", attempt,
+      " attempt(s); last error: ", last_error.message()));
+  if (outcome.retry_hint) SetRetryAfter(&late, *outcome.retry_hint);
+  if (std::optional<ProviderError> said = ProviderErrorOf(last_error)) {
+    SetProviderError(&late, *said);
+  }
+  return late;
+}
+
+// Why a call gave up after `max_attempts` attempts.
+absl::Status GaveUpError(const v1::ModelProfile& config, int max_attempts,
+                         const absl::Status& last_error,
+                         const std::optional<absl::Duration>& last_hint) {
+  absl::Status gave_up = absl::UnavailableError(absl::StrCat(
+      "profile '", config.name(), "': gave up after ", max_attempts,
+      " attempts; last error: ", last_error.message()));
+  // The caller learns when the provider would take calls again (the HTTP front's Retry-After)
+  // and what it said last (its error type and code).
+  if (last_hint) SetRetryAfter(&gave_up, *last_hint);
+  if (std::optional<ProviderError> said = ProviderErrorOf(last_error)) {
+    SetProviderError(&gave_up, *said);
+  }
+  return gave_up;
+}
+
+// Sleeps the backoff `wait` before retry `attempt`; CANCELLED if the caller goes away meanwhile
+// (a caller that goes away during the backoff is not retried for).
+absl::Status BackOff(Clock& clock, absl::Duration wait, const std::function<bool()>& cancelled,
+                     const v1::ModelProfile& config, int attempt, const absl::Status& last_error) {
+  if (!cancelled) {
+    clock.SleepFor(wait);
+    return absl::OkStatus();
+  }
+  for (const absl::Time until = clock.Now() + wait; clock.Now() < until;) {
+    if (cancelled()) {
+      return absl::CancelledError(absl::StrCat("profile '", config.name(),
+                                               "': the caller went away before retry ",
+                                               attempt, "; last error: ", last_error.message()));
+    }
+    clock.SleepFor(std::min(until - clock.Now(), absl::Milliseconds(100)));
+  }
+  return absl::OkStatus();
+}
+
 }  // namespace
 
 v1::CachePolicy EffectiveCachePolicy(const v1::ModelProfile& profile,
@@ -320,38 +459,18 @@ absl::StatusOr<v1::CompleteResponse> Gateway::CallProvider(Profile& profile,
   const v1::ModelProfile& config = profile.config;
   const std::string& sweep = request.sweep_id();
   const bool metered = profile.provider->Metered();
-  const int64_t prompt_estimate = EstimatePromptTokens(request);
-  // n choices are n completions (and the prompt billed once).
-  const int64_t choices = RequestedChoices(request);
-  const int64_t completion_estimate =
-      choices *
-      (params.has_max_tokens() ? params.max_tokens() : config.completion_tokens_estimate());
-  const int64_t token_estimate = prompt_estimate + completion_estimate;
-  // The budget reserves the worst case, not the typical one: a reply may run to the model's
-  // completion limit when the request sets no max_tokens.
-  const int64_t completion_worst_case =
-      choices * (params.has_max_tokens() ? params.max_tokens() : WorstCaseCompletionTokens(config));
-  const double cost_estimate = CostUsd(config, prompt_estimate, completion_worst_case);
+  const CallEstimate estimate = EstimateCall(request, params, config);
 
   std::optional<double> budget;
   if (request.has_sweep_budget_usd()) budget = request.sweep_budget_usd();
   if (metered) {
-    if (absl::Status s = accounting_.Reserve(config.name(), sweep, budget, cost_estimate);
+    if (absl::Status s = accounting_.Reserve(config.name(), sweep, budget, estimate.cost_usd);
         !s.ok()) {
       return s;
     }
   }
   double spent = 0;
-  struct SettleOnExit {
-    Accounting& accounting;
-    const std::string& sweep;
-    double estimate;
-    double& spent;
-    bool active;
-    ~SettleOnExit() {
-      if (active) accounting.Settle(sweep, estimate, spent);
-    }
-  } settle{accounting_, sweep, cost_estimate, spent, metered};
+  SettleOnExit settle{accounting_, sweep, estimate.cost_usd, spent, metered};
 
   Backoff backoff(absl::Seconds(config.backoff_initial_s()), absl::Seconds(config.backoff_max_s()),
                   BackoffSeed(key));
@@ -372,15 +491,10 @@ absl::StatusOr<v1::CompleteResponse> Gateway::CallProvider(Profile& profile,
       admission.cancelled = cancelled;
       admission.retry = attempt > 1;  // An admitted call's retry is not turned away.
       absl::StatusOr<Permit> admitted =
-          profile.limiter->Acquire(sweep, token_estimate, deadline, admission);
+          profile.limiter->Acquire(sweep, estimate.tokens, deadline, admission);
       accounting_.Queued(config.name(), sweep, -1);
       queued += clock_->Now() - queued_at;
-      if (!admitted.ok()) {
-        if (last_error.ok()) return admitted.status();
-        return absl::Status(admitted.status().code(),
-                            absl::StrCat(admitted.status().message(), "; last error: ",
-                                         last_error.message()));
-      }
+      if (!admitted.ok()) return WithLastError(admitted.status(), last_error);
       permit = *admitted;
       if (cancelled && cancelled()) {
         // Gone between the grant and the send: the provider never sees it.
@@ -392,12 +506,7 @@ absl::StatusOr<v1::CompleteResponse> Gateway::CallProvider(Profile& profile,
     }
     accounting_.InFlight(config.name(), sweep, +1);
     const absl::Time started = clock_->Now();
-    // NormalizeGatewayConfig gives every profile an attempt timeout, so a hung attempt is cut
-    // and retried instead of using up the whole call.
-    absl::Time attempt_deadline = deadline;
-    if (config.attempt_timeout_s() > 0) {
-      attempt_deadline = std::min(deadline, started + absl::Seconds(config.attempt_timeout_s()));
-    }
+    const absl::Time attempt_deadline = AttemptDeadline(config, started, deadline);
     // The transport's own re-sends are admitted like requests: charged, or not sent.
     int resends_charged = 0;
     std::function<bool()> may_resend;
@@ -412,19 +521,13 @@ absl::StatusOr<v1::CompleteResponse> Gateway::CallProvider(Profile& profile,
                             attempt, stream, cancelled, may_resend};
     AttemptOutcome outcome = profile.provider->Attempt(call);
     if (outcome.ok() && !outcome.reply.usage_reported) {
-      // A stream without usage: the tokens are unknown, so the call keeps its reservation
-      // (the worst case) as its spend; the usage reported is the estimate.
-      outcome.reply.prompt_tokens = prompt_estimate;
-      outcome.reply.completion_tokens = completion_worst_case;
-      LogLine(base::LogLevel::kWarning,
-              absl::StrCat("stream profile=", config.name(), " key=", key.substr(0, 12),
-                           " reported no usage; charged the reserved worst case"));
+      ChargeWorstCaseForUnreportedUsage(estimate, config, key, outcome.reply);
     }
     const absl::Duration latency = clock_->Now() - started;
     accounting_.InFlight(config.name(), sweep, -1);
     // A stream cut short was billed for what it sent: the prompt and about a token a chunk.
     const int64_t partial_tokens =
-        outcome.streamed_chunks > 0 ? prompt_estimate + outcome.streamed_chunks : -1;
+        outcome.streamed_chunks > 0 ? estimate.prompt_tokens + outcome.streamed_chunks : -1;
     if (metered) {
       profile.limiter->Release(
           permit, ResultOf(outcome),
@@ -434,26 +537,12 @@ absl::StatusOr<v1::CompleteResponse> Gateway::CallProvider(Profile& profile,
           std::max(0, outcome.requests_sent - 1 - resends_charged));
     }
     if (!outcome.ok() && outcome.streamed_chunks > 0) {
-      spent = CostUsd(config, prompt_estimate, outcome.streamed_chunks);
+      spent = CostUsd(config, estimate.prompt_tokens, outcome.streamed_chunks);
     }
     if (outcome.ok()) {
-      v1::CompleteResponse response;
-      response.set_content(std::move(outcome.reply.content));
-      response.mutable_usage()->set_prompt_tokens(outcome.reply.prompt_tokens);
-      response.mutable_usage()->set_completion_tokens(outcome.reply.completion_tokens);
-      response.mutable_usage()->set_reasoning_tokens(outcome.reply.reasoning_tokens);
       spent = CostUsd(config, outcome.reply.prompt_tokens, outcome.reply.completion_tokens);
-      response.set_cost_usd(spent);
-      response.set_latency_s(outcome.reply.latency_s > 0 ? outcome.reply.latency_s
-                                                          : absl::ToDoubleSeconds(latency));
-      response.set_attempts(attempt);
-      response.set_cache_hit(false);
-      response.set_model(outcome.reply.model.empty() ? config.model() : outcome.reply.model);
-      response.set_finish_reason(std::move(outcome.reply.finish_reason));
-      response.set_provider_json(std::move(outcome.reply.provider_json));
-      response.set_provider_request_id(std::move(outcome.reply.request_id));
-      response.set_cache_key(key);
-      response.set_queued_s(absl::ToDoubleSeconds(queued));
+      v1::CompleteResponse response =
+          ResponseOf(outcome, config, key, attempt, latency, queued, spent);
       accounting_.Succeeded(config.name(), sweep, response.usage(), spent);
       return response;
     }
@@ -471,46 +560,18 @@ absl::StatusOr<v1::CompleteResponse> Gateway::CallProvider(Profile& profile,
       profile.limiter->PauseUntil(now + *outcome.retry_hint);
     }
     if (now + wait >= deadline) {
-      absl::Status late = absl::DeadlineExceededError(absl::StrCat(
-          "profile '", config.name(), "': the next retry would start after the deadline (",
-          outcome.retry_hint ? "provider asked to wait " : "backoff ", Seconds(wait), ", ",
-          Seconds(std::max(absl::ZeroDuration(), deadline - now)), " left) after ", attempt,
-          " attempt(s); last error: ", last_error.message()));
-      if (outcome.retry_hint) SetRetryAfter(&late, *outcome.retry_hint);
-      if (std::optional<ProviderError> said = ProviderErrorOf(last_error)) {
-        SetProviderError(&late, *said);
-      }
-      return late;
+      return RetryPastDeadlineError(config, outcome, wait, deadline - now, attempt, last_error);
     }
     accounting_.Retried(config.name(), sweep);
     LogLine(absl::StrCat("retry profile=", config.name(), " sweep=", sweep, " key=",
                          key.substr(0, 12), " attempt=", attempt, " wait=", Seconds(wait),
                          outcome.retry_hint ? " (provider hint)" : "", " error=",
                          outcome.status.message()));
-    if (!cancelled) {
-      clock_->SleepFor(wait);
-      continue;
-    }
-    // A caller that goes away during the backoff is not retried for.
-    for (const absl::Time until = clock_->Now() + wait; clock_->Now() < until;) {
-      if (cancelled()) {
-        return absl::CancelledError(absl::StrCat("profile '", config.name(),
-                                                 "': the caller went away before retry ",
-                                                 attempt, "; last error: ", last_error.message()));
-      }
-      clock_->SleepFor(std::min(until - clock_->Now(), absl::Milliseconds(100)));
+    if (absl::Status s = BackOff(*clock_, wait, cancelled, config, attempt, last_error); !s.ok()) {
+      return s;
     }
   }
-  absl::Status gave_up = absl::UnavailableError(absl::StrCat(
-      "profile '", config.name(), "': gave up after ", max_attempts,
-      " attempts; last error: ", last_error.message()));
-  // The caller learns when the provider would take calls again (the HTTP front's Retry-After)
-  // and what it said last (its error type and code).
-  if (last_hint) SetRetryAfter(&gave_up, *last_hint);
-  if (std::optional<ProviderError> said = ProviderErrorOf(last_error)) {
-    SetProviderError(&gave_up, *said);
-  }
-  return gave_up;
+  return GaveUpError(config, max_attempts, last_error, last_hint);
 }
 
 v1::StatsResponse Gateway::Stats(const v1::StatsRequest& request) {
