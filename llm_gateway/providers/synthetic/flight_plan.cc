@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
 #include "absl/strings/ascii.h"
 #include "absl/strings/match.h"
@@ -155,62 +156,70 @@ bool Applies(ErrorOperator op, const v1::Task& task, const std::vector<GtStep>& 
   return false;
 }
 
-// One emission pass; `affected[e]` tells whether error e changed anything.
-Plan Emit(const v1::Task& task, const std::vector<GtStep>& gt,
-          const std::vector<InjectedError>& errors, std::vector<bool>* affected) {
-  Plan plan;
-  plan.errors = errors;
-  plan.body_frame_task = IsBodyFrameTask(task);
-  plan.start_heading = StartHeading(task);
-  plan.error_positions.assign(errors.size(), -1);
-  affected->assign(errors.size(), false);
-  double h = StartHeading(task);
+// One emission pass over the ground truth; `affected[e]` tells whether error e changed anything.
+class EmitPass {
+ public:
+  EmitPass(const v1::Task& task, const std::vector<GtStep>& gt,
+           const std::vector<InjectedError>& errors, std::vector<bool>* affected)
+      : gt_(gt), errors_(errors), affected_(*affected), h_(StartHeading(task)) {
+    plan_.errors = errors;
+    plan_.body_frame_task = IsBodyFrameTask(task);
+    plan_.start_heading = StartHeading(task);
+    plan_.error_positions.assign(errors.size(), -1);
+    affected_.assign(errors.size(), false);
+  }
 
-  auto mark = [&](int e, int position) {
-    (*affected)[e] = true;
-    if (plan.error_positions[e] < 0) plan.error_positions[e] = position;
-  };
-  int confusion_error = -1;
-  int confusion_left = 0;
-  int reverse_error = -1;
-  int syntax_error = -1;
-  int unknown_error = -1;
-
-  for (int i = 0; i < static_cast<int>(gt.size()); ++i) {
-    std::vector<int> here;
-    for (size_t e = 0; e < errors.size(); ++e) {
-      if (errors[e].target == i) here.push_back(static_cast<int>(e));
+  Plan Run() {
+    for (int i = 0; i < static_cast<int>(gt_.size()); ++i) EmitGtStep(i);
+    if (syntax_error_ >= 0) {
+      plan_.failure = ScriptFailure::kSyntaxError;
+      // The parser rejects the whole file: nothing runs.
+      plan_.executed_steps = 0;
+    } else if (plan_.failure == ScriptFailure::kUnknownMethod) {
+      plan_.executed_steps = plan_.failing_step;
+    } else {
+      plan_.executed_steps = static_cast<int>(plan_.steps.size());
     }
-    auto find = [&](ErrorOperator op) {
-      for (int e : here) {
-        if (errors[e].op == op) return e;
+    return std::move(plan_);
+  }
+
+ private:
+  void Mark(int e, int position) {
+    affected_[e] = true;
+    if (plan_.error_positions[e] < 0) plan_.error_positions[e] = position;
+  }
+
+  // The error of `op` aimed at the current ground-truth step, or -1.
+  int Find(ErrorOperator op) const {
+    for (int e : here_) {
+      if (errors_[e].op == op) return e;
+    }
+    return -1;
+  }
+
+  int NextPosition() const { return static_cast<int>(plan_.steps.size()); }
+
+  void EmitGtStep(int i) {
+    here_.clear();
+    for (size_t e = 0; e < errors_.size(); ++e) {
+      if (errors_[e].target == i) here_.push_back(static_cast<int>(e));
+    }
+    if (int e = Find(ErrorOperator::kFrameConfusion); e >= 0) {
+      confusion_error_ = e;
+      confusion_left_ = std::max(1, errors_[e].param);
+    }
+    if (int e = Find(ErrorOperator::kReverseNotMirrored); e >= 0) reverse_error_ = e;
+    const GtStep& g = gt_[i];
+    const int first_step = NextPosition();
+
+    if (int e = Find(ErrorOperator::kDropAction); e >= 0) {
+      Mark(e, first_step);
+      if (g.kind == StepKind::kMove && Horizontal(g.action) && confusion_left_ > 0) {
+        --confusion_left_;
       }
-      return -1;
-    };
-    if (int e = find(ErrorOperator::kFrameConfusion); e >= 0) {
-      confusion_error = e;
-      confusion_left = std::max(1, errors[e].param);
+      return;
     }
-    if (int e = find(ErrorOperator::kReverseNotMirrored); e >= 0) reverse_error = e;
-    const GtStep& g = gt[i];
-    const int first_step = static_cast<int>(plan.steps.size());
-
-    if (int e = find(ErrorOperator::kDropAction); e >= 0) {
-      mark(e, first_step);
-      if (g.kind == StepKind::kMove && Horizontal(g.action) && confusion_left > 0) --confusion_left;
-      continue;
-    }
-    if (int e = find(ErrorOperator::kExtraTurn); e >= 0) {
-      PlanStep t;
-      t.kind = StepKind::kTurn;
-      const double dyaw = errors[e].param < 0 ? -90.0 : 90.0;
-      t.executed = MakeAction(0, 0, 0, dyaw);
-      t.described = t.executed;
-      t.errors.push_back(e);
-      mark(e, static_cast<int>(plan.steps.size()));
-      plan.steps.push_back(t);
-      h = Wrap360(h + dyaw);
-    }
+    if (int e = Find(ErrorOperator::kExtraTurn); e >= 0) AddExtraTurn(e);
 
     PlanStep step;
     step.kind = g.kind;
@@ -219,134 +228,166 @@ Plan Emit(const v1::Task& task, const std::vector<GtStep>& gt,
       step.executed = g.action;
       step.described = g.action;
     } else if (g.kind == StepKind::kTurn) {
-      double dyaw = g.action.dyaw();
-      if (int e = find(ErrorOperator::kMissingTurn); e >= 0) {
-        mark(e, first_step);
-        continue;
-      }
-      if (int e = find(ErrorOperator::kWrongTurnDirection); e >= 0) {
-        dyaw = -dyaw;
-        step.errors.push_back(e);
-        mark(e, first_step);
-      }
-      if (int e = find(ErrorOperator::kTurn45); e >= 0) {
-        dyaw = dyaw < 0 ? -45.0 : 45.0;
-        step.errors.push_back(e);
-        mark(e, first_step);
-      }
-      if (reverse_error >= 0 && std::abs(dyaw) < 179.0) {
-        dyaw = -dyaw;
-        step.errors.push_back(reverse_error);
-        mark(reverse_error, first_step);
-      }
-      step.executed = MakeAction(0, 0, 0, dyaw);
-      step.described = step.executed;
-      h = Wrap360(h + dyaw);
+      if (!EmitTurn(g, first_step, step)) return;
     } else {
-      double dx = g.action.dx(), dy = g.action.dy(), dz = g.action.dz();
-      const bool horizontal = Horizontal(g.action);
-      if (int e = find(ErrorOperator::kWrongDistance); e >= 0) {
-        const double length = std::hypot(dx, dy);
-        const double wanted = errors[e].param / 10.0;
-        if (length > kEps && wanted > 0 && std::abs(wanted - length) > 0.5) {
-          dx *= wanted / length;
-          dy *= wanted / length;
-          step.errors.push_back(e);
-          mark(e, first_step);
-        }
-      }
-      if (int e = find(ErrorOperator::kDirectionSwapped); e >= 0) {
-        if (std::abs(dx) >= std::abs(dy)) {
-          dx = -dx;
-        } else {
-          dy = -dy;
-        }
-        step.errors.push_back(e);
-        mark(e, first_step);
-      }
-      if (int e = find(ErrorOperator::kWrongClimb); e >= 0) {
-        const double wanted = errors[e].param / 10.0;
-        if (wanted > 0 && std::abs(wanted - std::abs(dz)) > 0.5) {
-          dz = dz < 0 ? -wanted : wanted;
-          step.errors.push_back(e);
-          mark(e, first_step);
-        }
-      }
-      bool confused = horizontal && confusion_left > 0;
-      if (horizontal && confusion_left > 0) --confusion_left;
-      // What a writer who keeps the frames apart would fly, and what a confused one flies.
-      PlanStep normal = step;
-      PlanStep mixed = step;
-      if (plan.body_frame_task && horizontal) {
-        // The task speaks in body terms: the writer believes in `b` and turns it into world
-        // coordinates with the heading the drone has when the code runs; confused, it passes
-        // `b` to fly_to as if it were a world offset.
-        double bx = 0, by = 0;
-        WorldToBody(dx, dy, g.heading_before, &bx, &by);
-        double wx = 0, wy = 0;
-        BodyToWorld(bx, by, h, &wx, &wy);
-        normal.described = MakeAction(bx, by, dz, 0);
-        normal.executed = MakeAction(wx, wy, dz, 0);
-        normal.body_frame = true;
-        normal.body = MakeAction(bx, by, dz, 0);
-        mixed.described = normal.described;
-        mixed.executed = MakeAction(bx, by, dz, 0);
-      } else {
-        // A world task: confused, the writer treats "east" as the drone's right.
-        double wx = 0, wy = 0;
-        BodyToWorld(dx, dy, h, &wx, &wy);
-        normal.described = MakeAction(dx, dy, dz, 0);
-        normal.executed = normal.described;
-        mixed.described = normal.described;
-        mixed.executed = MakeAction(wx, wy, dz, 0);
-        mixed.body_frame = true;
-        mixed.body = MakeAction(dx, dy, dz, 0);
-      }
-      if (confused && std::abs(mixed.executed.dx() - normal.executed.dx()) < 0.5 &&
-          std::abs(mixed.executed.dy() - normal.executed.dy()) < 0.5) {
-        confused = false;  // At this heading the two frames agree.
-      }
-      step = confused ? mixed : normal;
-      if (confused) {
-        step.errors.push_back(confusion_error);
-        mark(confusion_error, first_step);
-      }
+      EmitMove(g, first_step, step);
     }
-    if (int e = find(ErrorOperator::kSyntaxError); e >= 0) {
-      step.errors.push_back(e);
-      mark(e, 0);
-      if (syntax_error < 0) {
-        syntax_error = e;
-        plan.failing_step = static_cast<int>(plan.steps.size());
-      }
-    }
-    if (int e = find(ErrorOperator::kUnknownMethod); e >= 0) {
-      step.errors.push_back(e);
-      mark(e, static_cast<int>(plan.steps.size()));
-      if (unknown_error < 0) unknown_error = e;
-      if (syntax_error < 0 && plan.failure != ScriptFailure::kUnknownMethod) {
-        plan.failure = ScriptFailure::kUnknownMethod;
-        plan.failing_step = static_cast<int>(plan.steps.size());
-      }
-    }
-    plan.steps.push_back(step);
-    if (int e = find(ErrorOperator::kDuplicateAction); e >= 0) {
+    AddScriptErrors(step);
+    plan_.steps.push_back(step);
+    if (int e = Find(ErrorOperator::kDuplicateAction); e >= 0) {
       PlanStep copy = step;
       copy.errors = {e};
-      mark(e, static_cast<int>(plan.steps.size()));
-      plan.steps.push_back(copy);
+      Mark(e, NextPosition());
+      plan_.steps.push_back(copy);
     }
   }
-  if (syntax_error >= 0) {
-    plan.failure = ScriptFailure::kSyntaxError;
-    // The parser rejects the whole file: nothing runs.
-    plan.executed_steps = 0;
-  } else if (plan.failure == ScriptFailure::kUnknownMethod) {
-    plan.executed_steps = plan.failing_step;
-  } else {
-    plan.executed_steps = static_cast<int>(plan.steps.size());
+
+  void AddExtraTurn(int e) {
+    PlanStep t;
+    t.kind = StepKind::kTurn;
+    const double dyaw = errors_[e].param < 0 ? -90.0 : 90.0;
+    t.executed = MakeAction(0, 0, 0, dyaw);
+    t.described = t.executed;
+    t.errors.push_back(e);
+    Mark(e, NextPosition());
+    plan_.steps.push_back(t);
+    h_ = Wrap360(h_ + dyaw);
   }
-  return plan;
+
+  // False when the turn is left out (a missing turn).
+  bool EmitTurn(const GtStep& g, int first_step, PlanStep& step) {
+    double dyaw = g.action.dyaw();
+    if (int e = Find(ErrorOperator::kMissingTurn); e >= 0) {
+      Mark(e, first_step);
+      return false;
+    }
+    if (int e = Find(ErrorOperator::kWrongTurnDirection); e >= 0) {
+      dyaw = -dyaw;
+      step.errors.push_back(e);
+      Mark(e, first_step);
+    }
+    if (int e = Find(ErrorOperator::kTurn45); e >= 0) {
+      dyaw = dyaw < 0 ? -45.0 : 45.0;
+      step.errors.push_back(e);
+      Mark(e, first_step);
+    }
+    if (reverse_error_ >= 0 && std::abs(dyaw) < 179.0) {
+      dyaw = -dyaw;
+      step.errors.push_back(reverse_error_);
+      Mark(reverse_error_, first_step);
+    }
+    step.executed = MakeAction(0, 0, 0, dyaw);
+    step.described = step.executed;
+    h_ = Wrap360(h_ + dyaw);
+    return true;
+  }
+
+  void EmitMove(const GtStep& g, int first_step, PlanStep& step) {
+    double dx = g.action.dx(), dy = g.action.dy(), dz = g.action.dz();
+    const bool horizontal = Horizontal(g.action);
+    if (int e = Find(ErrorOperator::kWrongDistance); e >= 0) {
+      const double length = std::hypot(dx, dy);
+      const double wanted = errors_[e].param / 10.0;
+      if (length > kEps && wanted > 0 && std::abs(wanted - length) > 0.5) {
+        dx *= wanted / length;
+        dy *= wanted / length;
+        step.errors.push_back(e);
+        Mark(e, first_step);
+      }
+    }
+    if (int e = Find(ErrorOperator::kDirectionSwapped); e >= 0) {
+      if (std::abs(dx) >= std::abs(dy)) {
+        dx = -dx;
+      } else {
+        dy = -dy;
+      }
+      step.errors.push_back(e);
+      Mark(e, first_step);
+    }
+    if (int e = Find(ErrorOperator::kWrongClimb); e >= 0) {
+      const double wanted = errors_[e].param / 10.0;
+      if (wanted > 0 && std::abs(wanted - std::abs(dz)) > 0.5) {
+        dz = dz < 0 ? -wanted : wanted;
+        step.errors.push_back(e);
+        Mark(e, first_step);
+      }
+    }
+    bool confused = horizontal && confusion_left_ > 0;
+    if (horizontal && confusion_left_ > 0) --confusion_left_;
+    // What a writer who keeps the frames apart would fly, and what a confused one flies.
+    PlanStep normal = step;
+    PlanStep mixed = step;
+    if (plan_.body_frame_task && horizontal) {
+      // The task speaks in body terms: the writer believes in `b` and turns it into world
+      // coordinates with the heading the drone has when the code runs; confused, it passes
+      // `b` to fly_to as if it were a world offset.
+      double bx = 0, by = 0;
+      WorldToBody(dx, dy, g.heading_before, &bx, &by);
+      double wx = 0, wy = 0;
+      BodyToWorld(bx, by, h_, &wx, &wy);
+      normal.described = MakeAction(bx, by, dz, 0);
+      normal.executed = MakeAction(wx, wy, dz, 0);
+      normal.body_frame = true;
+      normal.body = MakeAction(bx, by, dz, 0);
+      mixed.described = normal.described;
+      mixed.executed = MakeAction(bx, by, dz, 0);
+    } else {
+      // A world task: confused, the writer treats "east" as the drone's right.
+      double wx = 0, wy = 0;
+      BodyToWorld(dx, dy, h_, &wx, &wy);
+      normal.described = MakeAction(dx, dy, dz, 0);
+      normal.executed = normal.described;
+      mixed.described = normal.described;
+      mixed.executed = MakeAction(wx, wy, dz, 0);
+      mixed.body_frame = true;
+      mixed.body = MakeAction(dx, dy, dz, 0);
+    }
+    if (confused && std::abs(mixed.executed.dx() - normal.executed.dx()) < 0.5 &&
+        std::abs(mixed.executed.dy() - normal.executed.dy()) < 0.5) {
+      confused = false;  // At this heading the two frames agree.
+    }
+    step = confused ? mixed : normal;
+    if (confused) {
+      step.errors.push_back(confusion_error_);
+      Mark(confusion_error_, first_step);
+    }
+  }
+
+  // Syntax errors and unknown methods, which make the script fail rather than fly wrong.
+  void AddScriptErrors(PlanStep& step) {
+    if (int e = Find(ErrorOperator::kSyntaxError); e >= 0) {
+      step.errors.push_back(e);
+      Mark(e, 0);
+      if (syntax_error_ < 0) {
+        syntax_error_ = e;
+        plan_.failing_step = NextPosition();
+      }
+    }
+    if (int e = Find(ErrorOperator::kUnknownMethod); e >= 0) {
+      step.errors.push_back(e);
+      Mark(e, NextPosition());
+      if (syntax_error_ < 0 && plan_.failure != ScriptFailure::kUnknownMethod) {
+        plan_.failure = ScriptFailure::kUnknownMethod;
+        plan_.failing_step = NextPosition();
+      }
+    }
+  }
+
+  const std::vector<GtStep>& gt_;
+  const std::vector<InjectedError>& errors_;
+  std::vector<bool>& affected_;
+  Plan plan_;
+  double h_;  // The heading the emitted code has reached.
+  std::vector<int> here_;  // The errors aimed at the current ground-truth step.
+  int confusion_error_ = -1;
+  int confusion_left_ = 0;
+  int reverse_error_ = -1;
+  int syntax_error_ = -1;
+};
+
+Plan Emit(const v1::Task& task, const std::vector<GtStep>& gt,
+          const std::vector<InjectedError>& errors, std::vector<bool>* affected) {
+  return EmitPass(task, gt, errors, affected).Run();
 }
 
 }  // namespace
