@@ -74,7 +74,7 @@ bool Evaluator::GetItem(const Value& obj, const Value& index, Value* out) {
                                  " indices must be integers", obj.kind() == Kind::kRange ? "" : " or slices",
                                  ", not ", index.TypeName()));
       }
-      size_t i;
+      size_t i = 0;
       if (obj.kind() == Kind::kStr) {
         const std::string& s = obj.str();
         if (IsAscii(s)) {
@@ -126,7 +126,7 @@ bool Evaluator::SetItem(const Value& obj, const Value& index, Value value) {
       return Fail(ErrorType::kTypeError, absl::StrCat("list indices must be integers or slices, not ",
                                                       index.TypeName()));
     }
-    size_t i;
+    size_t i = 0;
     auto& items = obj.list()->items;
     if (!NormalizeIndex(index.int_value(), items.size(), &i)) {
       return Fail(ErrorType::kIndexError, "list assignment index out of range");
@@ -153,7 +153,7 @@ bool Evaluator::DelItem(const Value& obj, const Value& index) {
       return Fail(ErrorType::kTypeError, absl::StrCat("list indices must be integers or slices, not ",
                                                       index.TypeName()));
     }
-    size_t i;
+    size_t i = 0;
     auto& items = obj.list()->items;
     if (!NormalizeIndex(index.int_value(), items.size(), &i)) {
       return Fail(ErrorType::kIndexError, "list assignment index out of range");
@@ -188,7 +188,7 @@ bool Evaluator::GetSlice(const Value& obj, const Value& lower, const Value& uppe
 
   bool is_str = obj.is_str();
   std::vector<size_t> offsets;
-  int64_t length;
+  int64_t length = 0;
   if (is_str) {
     if (IsAscii(obj.str())) {
       length = static_cast<int64_t>(obj.str().size());
@@ -205,7 +205,7 @@ bool Evaluator::GetSlice(const Value& obj, const Value& lower, const Value& uppe
                 absl::StrCat("'", obj.TypeName(), "' object is not subscriptable"));
   }
   // PySlice_AdjustIndices.
-  int64_t start, stop;
+  int64_t start = 0, stop = 0;
   auto adjust = [&](const Value& v, int64_t def, int64_t* res) {
     if (v.is_none()) {
       *res = def;

@@ -12,7 +12,7 @@ namespace {
 struct ClassSpec {
   const char* name;
   const char* base;  // Null for object.
-  int error_type;    // ErrorType, or -1.
+  int error_type = 0;    // ErrorType, or -1.
 };
 
 constexpr int E(ErrorType t) { return static_cast<int>(t); }

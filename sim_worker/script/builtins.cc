@@ -26,7 +26,7 @@ const BuiltinTable& Table() {
     struct Entry {
       const char* name;
       BuiltinFn fn;
-      bool is_type;
+      bool is_type = false;
     };
     const Entry entries[] = {
         {"print", Print, false},       {"range", Range, true},         {"len", Len, false},

@@ -76,7 +76,7 @@ bool Enumerate(Evaluator& ev, Args& args, Kwargs& kwargs, Value* out) {
   }
   if (!RejectExtraKwargs(ev, "enumerate", kwargs) || !Arity(ev, "enumerate", args, 1, 2)) return false;
   if (args.size() == 2) start_v = args[1];
-  int64_t start;
+  int64_t start = 0;
   if (!ToIndex(ev, start_v, &start)) return false;
   std::vector<Value> items;
   if (!ev.Collect(args[0], &items)) return false;
@@ -193,7 +193,7 @@ bool Filter(Evaluator& ev, Args& args, Kwargs& kwargs, Value* out) {
   std::vector<Value> items, kept;
   if (!ev.Collect(args[1], &items)) return false;
   for (Value& v : items) {
-    bool keep;
+    bool keep = false;
     if (args[0].is_none()) {
       keep = ev.Truthy(v);
     } else {

@@ -69,7 +69,7 @@ bool MinMax(Evaluator& ev, Args& args, Kwargs& kwargs, Value* out, bool is_max) 
       Kwargs kw;
       if (!ev.Call(key, a, kw, &k)) return false;
     }
-    bool better;
+    bool better = false;
     if (!(is_max ? ev.Less(best_key, k, &better) : ev.Less(k, best_key, &better))) return false;
     if (!ev.Charge(1)) return false;
     if (better) {
@@ -105,7 +105,7 @@ bool Round(Evaluator& ev, Args& args, Kwargs& kwargs, Value* out) {
     }
     return FloatToInt(ev, std::nearbyint(x.float_value()), out);
   }
-  int64_t n;
+  int64_t n = 0;
   if (!ToIndex(ev, args[1], &n)) return false;
   if (x.is_integer()) {
     int64_t v = x.int_value();
@@ -125,7 +125,7 @@ bool Round(Evaluator& ev, Args& args, Kwargs& kwargs, Value* out) {
       --q;
     }
     if (2 * r > p || (2 * r == p && (q % 2 != 0))) ++q;
-    int64_t result;
+    int64_t result = 0;
     if (__builtin_mul_overflow(q, p, &result)) {
       return ev.Fail(ErrorType::kOverflowError, "integer overflow (ints are 64-bit here)");
     }
@@ -180,7 +180,7 @@ bool Sum(Evaluator& ev, Args& args, Kwargs& kwargs, Value* out) {
       continue;
     }
     if (total.is_integer() && v.is_integer()) {
-      int64_t r;
+      int64_t r = 0;
       if (__builtin_add_overflow(total.int_value(), v.int_value(), &r)) {
         return ev.Fail(ErrorType::kOverflowError, "integer overflow (ints are 64-bit here)");
       }
@@ -255,7 +255,7 @@ bool DivMod(Evaluator& ev, Args& args, Kwargs& kwargs, Value* out) {
 bool Pow(Evaluator& ev, Args& args, Kwargs& kwargs, Value* out) {
   if (!NoKwargs(ev, "pow", kwargs) || !Arity(ev, "pow", args, 2, 3)) return false;
   if (args.size() == 3 && !args[2].is_none()) {
-    int64_t b, e, m;
+    int64_t b = 0, e = 0, m = 0;
     if (!ToIndex(ev, args[0], &b) || !ToIndex(ev, args[1], &e) || !ToIndex(ev, args[2], &m)) {
       return ev.Fail(ErrorType::kTypeError,
                      "pow() 3rd argument not allowed unless all arguments are integers");

@@ -41,7 +41,7 @@ bool ParseIntString(Evaluator& ev, const std::string& text, int64_t base, Value*
       prev_underscore = true;
       continue;
     }
-    int d;
+    int d = 0;
     if (c >= '0' && c <= '9') {
       d = c - '0';
     } else if (c >= 'a' && c <= 'z') {
@@ -78,7 +78,7 @@ bool Int(Evaluator& ev, Args& args, Kwargs& kwargs, Value* out) {
   }
   const Value& v = args[0];
   if (args.size() == 2) {
-    int64_t base;
+    int64_t base = 0;
     if (!ToIndex(ev, args[1], &base)) return false;
     if (!v.is_str()) return ev.Fail(ErrorType::kTypeError, "int() can't convert non-string with explicit base");
     if (base != 0 && (base < 2 || base > 36)) {
@@ -313,7 +313,7 @@ bool IsSubclass(Evaluator& ev, Args& args, Kwargs& kwargs, Value* out) {
 
 bool Chr(Evaluator& ev, Args& args, Kwargs& kwargs, Value* out) {
   if (!NoKwargs(ev, "chr", kwargs) || !Arity(ev, "chr", args, 1, 1)) return false;
-  int64_t cp;
+  int64_t cp = 0;
   if (!ToIndex(ev, args[0], &cp)) return false;
   if (cp < 0 || cp > 0x10FFFF) return ev.Fail(ErrorType::kValueError, "chr() arg not in range(0x110000)");
   // Every str is UTF-8 (a script's output ends up in results whose text must be valid UTF-8):

@@ -300,7 +300,7 @@ bool Evaluator::CallFunction(FunctionObj* f, Args& args, Kwargs& kwargs, Value* 
   current_ = scope;
   current_function_ = f;
   ++call_depth_;
-  bool ok;
+  bool ok = false;
   if (f->def->lambda_body) {
     ok = Eval(*f->def->lambda_body, out);
   } else {

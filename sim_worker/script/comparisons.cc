@@ -23,7 +23,7 @@ bool Evaluator::Contains(const Value& container, const Value& item, bool* out) {
     case Kind::kList:
     case Kind::kTuple:
       for (const Value& v : container.items()) {
-        bool eq;
+        bool eq = false;
         if (!Equal(v, item, &eq)) return false;
         if (eq) {
           *out = true;
@@ -89,7 +89,7 @@ bool Evaluator::CompareOp(script::CompareOp op, const Value& a, const Value& b, 
         }
         return true;
       }
-      bool less;
+      bool less = false;
       if (!LessDepth(x, y, 0, &less)) {
         if (!failed_ || result_.error.type != ErrorType::kTypeError) return false;
         result_.error.message = absl::StrCat("'", op == CompareOp::kLe ? "<=" : ">=",
@@ -110,7 +110,7 @@ bool Evaluator::CompareOp(script::CompareOp op, const Value& a, const Value& b, 
       return true;
     case CompareOp::kIs:
     case CompareOp::kIsNot: {
-      bool same;
+      bool same = false;
       if (a.kind() != b.kind()) {
         same = false;
       } else if (a.is_heap()) {
@@ -241,7 +241,7 @@ bool Evaluator::LessDepth(const Value& a, const Value& b, int depth, bool* out) 
     for (size_t i = 0; i < n; ++i) {
       if (!Charge(1)) return false;
       Value xi = x[i], yi = y[i];
-      bool eq;
+      bool eq = false;
       if (!EqualDepth(xi, yi, depth + 1, &eq)) return false;
       if (!eq) return LessDepth(xi, yi, depth + 1, out);
     }
@@ -273,7 +273,7 @@ bool Evaluator::Sort(std::vector<Value>* items, const Value& key_fn, bool revers
   bool ok = true;
   auto less = [&](size_t x, size_t y) {
     if (!ok) return false;
-    bool r;
+    bool r = false;
     const Value& kx = sort_keys[x];
     const Value& ky = sort_keys[y];
     if (!(reverse ? Less(ky, kx, &r) : Less(kx, ky, &r)) || !Charge(1)) {

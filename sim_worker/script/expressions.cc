@@ -156,7 +156,7 @@ bool Evaluator::EvalCompare(const CompareExpr& e, Value* out) {
     Value right;
     if (!Eval(*e.comparators[i], &right)) return false;
     line_ = e.line;
-    bool result;
+    bool result = false;
     if (!CompareOp(e.ops[i], left, right, &result)) return false;
     if (!result) {
       *out = Value::Bool(false);

@@ -157,7 +157,7 @@ bool Evaluator::CheckHashable(const Value& key) {
   // Walk tuples iteratively with an explicit depth bound.
   struct Item {
     const Value* v;
-    int depth;
+    int depth = 0;
   };
   std::vector<Item> stack{{&key, 0}};
   while (!stack.empty()) {

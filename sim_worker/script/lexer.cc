@@ -115,7 +115,7 @@ class Lexer {
       } else if (c == '"' || c == '\'') {
         ok = LexString(pos_, "");
       } else if (static_cast<unsigned char>(c) >= 0x80) {
-        size_t len;
+        size_t len = 0;
         uint32_t cp = DecodeUtf8At(src_, pos_, &len);
         std::string ch(src_.substr(pos_, len));
         return FailResult(ErrorType::kSyntaxError,
@@ -149,7 +149,7 @@ class Lexer {
  private:
   struct Bracket {
     char ch;
-    int line;
+    int line = 0;
   };
 
   // Records the first error; helpers return false after it, Run() returns the result.
@@ -294,7 +294,7 @@ class Lexer {
           ++pos_;
           continue;
         }
-        int d;
+        int d = 0;
         if (IsHex(c)) {
           d = HexValue(c);
         } else if (IsNameChar(c)) {

@@ -28,7 +28,7 @@ bool Math1(Evaluator& ev, Args& args, Kwargs& kwargs, Value* out) {
       !Arity(ev, "math function", args, 1, 1)) {
     return false;
   }
-  double x;
+  double x = 0;
   if (!ToDouble(ev, args[0], &x)) return false;
   return MathResult(ev, x, F(x), kCanOverflow, out);
 }
@@ -81,12 +81,12 @@ double Erf(double x) { return std::erf(x); }
 
 bool Log(Evaluator& ev, Args& args, Kwargs& kwargs, Value* out) {
   if (!NoKwargs(ev, "log", kwargs) || !Arity(ev, "log", args, 1, 2)) return false;
-  double x;
+  double x = 0;
   if (!ToDouble(ev, args[0], &x)) return false;
   if (x <= 0) return ev.Fail(ErrorType::kValueError, "math domain error");
   double r = std::log(x);
   if (args.size() == 2) {
-    double base;
+    double base = 0;
     if (!ToDouble(ev, args[1], &base)) return false;
     if (base <= 0) return ev.Fail(ErrorType::kValueError, "math domain error");
     double lb = std::log(base);
@@ -99,7 +99,7 @@ bool Log(Evaluator& ev, Args& args, Kwargs& kwargs, Value* out) {
 
 bool Atan2(Evaluator& ev, Args& args, Kwargs& kwargs, Value* out) {
   if (!NoKwargs(ev, "atan2", kwargs) || !Arity(ev, "atan2", args, 2, 2)) return false;
-  double y, x;
+  double y = 0, x = 0;
   if (!ToDouble(ev, args[0], &y) || !ToDouble(ev, args[1], &x)) return false;
   *out = Value::Float(std::atan2(y, x));
   return true;
@@ -149,7 +149,7 @@ bool Dist(Evaluator& ev, Args& args, Kwargs& kwargs, Value* out) {
   }
   Args diffs;
   for (size_t i = 0; i < p.size(); ++i) {
-    double a, b;
+    double a = 0, b = 0;
     if (!ToDouble(ev, p[i], &a) || !ToDouble(ev, q[i], &b)) return false;
     diffs.push_back(Value::Float(a - b));
   }
@@ -164,7 +164,7 @@ bool FloorCeil(Evaluator& ev, Args& args, Kwargs& kwargs, Value* out, int mode) 
     *out = Value::Int(args[0].int_value());
     return true;
   }
-  double x;
+  double x = 0;
   if (!ToDouble(ev, args[0], &x)) return false;
   double r = mode == 0 ? std::floor(x) : mode == 1 ? std::ceil(x) : std::trunc(x);
   return FloatToInt(ev, r, out);
@@ -178,7 +178,7 @@ bool Trunc(Evaluator& ev, Args& a, Kwargs& k, Value* out) { return FloorCeil(ev,
 
 bool MathPow(Evaluator& ev, Args& args, Kwargs& kwargs, Value* out) {
   if (!NoKwargs(ev, "pow", kwargs) || !Arity(ev, "pow", args, 2, 2)) return false;
-  double x, y;
+  double x = 0, y = 0;
   if (!ToDouble(ev, args[0], &x) || !ToDouble(ev, args[1], &y)) return false;
   if ((x == 0 && y < 0) || (x < 0 && std::isfinite(y) && y != std::floor(y))) {
     return ev.Fail(ErrorType::kValueError, "math domain error");
@@ -193,7 +193,7 @@ bool MathPow(Evaluator& ev, Args& args, Kwargs& kwargs, Value* out) {
 
 bool Fmod(Evaluator& ev, Args& args, Kwargs& kwargs, Value* out) {
   if (!NoKwargs(ev, "fmod", kwargs) || !Arity(ev, "fmod", args, 2, 2)) return false;
-  double x, y;
+  double x = 0, y = 0;
   if (!ToDouble(ev, args[0], &x) || !ToDouble(ev, args[1], &y)) return false;
   if (y == 0 || std::isinf(x)) return ev.Fail(ErrorType::kValueError, "math domain error");
   *out = Value::Float(std::fmod(x, y));
@@ -202,7 +202,7 @@ bool Fmod(Evaluator& ev, Args& args, Kwargs& kwargs, Value* out) {
 
 bool Remainder(Evaluator& ev, Args& args, Kwargs& kwargs, Value* out) {
   if (!NoKwargs(ev, "remainder", kwargs) || !Arity(ev, "remainder", args, 2, 2)) return false;
-  double x, y;
+  double x = 0, y = 0;
   if (!ToDouble(ev, args[0], &x) || !ToDouble(ev, args[1], &y)) return false;
   if (y == 0 || std::isinf(x)) return ev.Fail(ErrorType::kValueError, "math domain error");
   *out = Value::Float(std::remainder(x, y));
@@ -211,7 +211,7 @@ bool Remainder(Evaluator& ev, Args& args, Kwargs& kwargs, Value* out) {
 
 bool CopySign(Evaluator& ev, Args& args, Kwargs& kwargs, Value* out) {
   if (!NoKwargs(ev, "copysign", kwargs) || !Arity(ev, "copysign", args, 2, 2)) return false;
-  double x, y;
+  double x = 0, y = 0;
   if (!ToDouble(ev, args[0], &x) || !ToDouble(ev, args[1], &y)) return false;
   *out = Value::Float(std::copysign(x, y));
   return true;
@@ -222,7 +222,7 @@ bool IsClose(Evaluator& ev, Args& args, Kwargs& kwargs, Value* out) {
   TakeKwarg(&kwargs, "rel_tol", &rel);
   TakeKwarg(&kwargs, "abs_tol", &abs_tol);
   if (!RejectExtraKwargs(ev, "isclose", kwargs) || !Arity(ev, "isclose", args, 2, 2)) return false;
-  double a, b, r, t;
+  double a = 0, b = 0, r = 0, t = 0;
   if (!ToDouble(ev, args[0], &a) || !ToDouble(ev, args[1], &b) || !ToDouble(ev, rel, &r) ||
       !ToDouble(ev, abs_tol, &t)) {
     return false;
@@ -244,7 +244,7 @@ bool IsClose(Evaluator& ev, Args& args, Kwargs& kwargs, Value* out) {
 template <int kWhich>
 bool FloatPredicate(Evaluator& ev, Args& args, Kwargs& kwargs, Value* out) {
   if (!NoKwargs(ev, "math predicate", kwargs) || !Arity(ev, "math predicate", args, 1, 1)) return false;
-  double x;
+  double x = 0;
   if (!ToDouble(ev, args[0], &x)) return false;
   *out = BoolValue(kWhich == 0 ? std::isfinite(x) : kWhich == 1 ? std::isinf(x) : std::isnan(x));
   return true;
@@ -284,7 +284,7 @@ bool Prod(Evaluator& ev, Args& args, Kwargs& kwargs, Value* out) {
                                                          acc.TypeName(), "' and '", v.TypeName(), "'"));
     }
     if (acc.is_integer() && v.is_integer()) {
-      int64_t r;
+      int64_t r = 0;
       if (__builtin_mul_overflow(acc.int_value(), v.int_value(), &r)) {
         return ev.Fail(ErrorType::kOverflowError, "integer overflow (ints are 64-bit here)");
       }
@@ -299,7 +299,7 @@ bool Prod(Evaluator& ev, Args& args, Kwargs& kwargs, Value* out) {
 
 bool Factorial(Evaluator& ev, Args& args, Kwargs& kwargs, Value* out) {
   if (!NoKwargs(ev, "factorial", kwargs) || !Arity(ev, "factorial", args, 1, 1)) return false;
-  int64_t n;
+  int64_t n = 0;
   if (!ToIndex(ev, args[0], &n)) return false;
   if (n < 0) return ev.Fail(ErrorType::kValueError, "factorial() not defined for negative values");
   int64_t r = 1;
@@ -330,7 +330,7 @@ bool Gcd(Evaluator& ev, Args& args, Kwargs& kwargs, Value* out) {
 
 bool Modf(Evaluator& ev, Args& args, Kwargs& kwargs, Value* out) {
   if (!NoKwargs(ev, "modf", kwargs) || !Arity(ev, "modf", args, 1, 1)) return false;
-  double x, ip;
+  double x = 0, ip = 0;
   if (!ToDouble(ev, args[0], &x)) return false;
   double fp = std::modf(x, &ip);
   *out = ev.NewTuple({Value::Float(fp), Value::Float(ip)});

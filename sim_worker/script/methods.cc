@@ -61,7 +61,7 @@ bool ListExtend(Evaluator& ev, const Value& self, Args& args, Kwargs& kwargs, Va
 
 bool ListInsert(Evaluator& ev, const Value& self, Args& args, Kwargs& kwargs, Value* out) {
   if (!Arity(ev, "insert", args, kwargs, 2, 2)) return false;
-  int64_t i;
+  int64_t i = 0;
   if (!Index(ev, args[0], &i)) return false;
   auto& items = self.list()->items;
   if (!ev.CheckContainerSize(items.size() + 1, "list")) return false;
@@ -90,7 +90,7 @@ bool ListPop(Evaluator& ev, const Value& self, Args& args, Kwargs& kwargs, Value
 
 bool SeqIndexOf(Evaluator& ev, const std::vector<Value>& items, const Value& x, size_t* at) {
   for (size_t i = 0; i < items.size(); ++i) {
-    bool eq;
+    bool eq = false;
     if (!ev.Equal(items[i], x, &eq)) return false;
     if (eq) {
       *at = i;
@@ -104,7 +104,7 @@ bool SeqIndexOf(Evaluator& ev, const std::vector<Value>& items, const Value& x, 
 bool ListRemove(Evaluator& ev, const Value& self, Args& args, Kwargs& kwargs, Value* out) {
   if (!Arity(ev, "remove", args, kwargs, 1, 1)) return false;
   auto& items = self.list()->items;
-  size_t at;
+  size_t at = 0;
   if (!SeqIndexOf(ev, items, args[0], &at)) return false;
   if (at == items.size()) return ev.Fail(ErrorType::kValueError, "list.remove(x): x not in list");
   Value removed = std::move(items[at]);
@@ -115,7 +115,7 @@ bool ListRemove(Evaluator& ev, const Value& self, Args& args, Kwargs& kwargs, Va
 
 bool SeqIndex(Evaluator& ev, const Value& self, Args& args, Kwargs& kwargs, Value* out) {
   if (!Arity(ev, "index", args, kwargs, 1, 1)) return false;
-  size_t at;
+  size_t at = 0;
   if (!SeqIndexOf(ev, self.items(), args[0], &at)) return false;
   if (at == self.items().size()) {
     return ev.Fail(ErrorType::kValueError,
@@ -129,7 +129,7 @@ bool SeqCount(Evaluator& ev, const Value& self, Args& args, Kwargs& kwargs, Valu
   if (!Arity(ev, "count", args, kwargs, 1, 1)) return false;
   int64_t n = 0;
   for (const Value& v : self.items()) {
-    bool eq;
+    bool eq = false;
     if (!ev.Equal(v, args[0], &eq)) return false;
     if (eq) ++n;
   }
@@ -365,7 +365,7 @@ bool StrSplit(Evaluator& ev, const Value& self, Args& args, Kwargs& kwargs, Valu
     }
   }
   if (args.size() > 2) return ev.Fail(ErrorType::kTypeError, "split() takes at most 2 arguments");
-  int64_t maxsplit;
+  int64_t maxsplit = 0;
   if (!Index(ev, max_v, &maxsplit)) return false;
   const std::string& s = self.str();
   std::vector<Value> parts;
@@ -533,7 +533,7 @@ bool StrCount(Evaluator& ev, const Value& s, Args& a, Kwargs& k, Value* o) { ret
 bool StrPad(Evaluator& ev, const Value& self, Args& args, Kwargs& kwargs, Value* out, int mode) {
   static const char* kNames[] = {"center", "ljust", "rjust", "zfill"};
   if (!Arity(ev, kNames[mode], args, kwargs, 1, mode == 3 ? 1 : 2)) return false;
-  int64_t width;
+  int64_t width = 0;
   if (!Index(ev, args[0], &width)) return false;
   std::string fill = " ";
   if (args.size() == 2) {

@@ -45,7 +45,7 @@ bool Evaluator::IntOp(script::BinaryOp op, int64_t a, int64_t b, Value* out) {
   auto overflow = [&]() {
     return Fail(ErrorType::kOverflowError, "integer overflow (ints are 64-bit here)");
   };
-  int64_t r;
+  int64_t r = 0;
   switch (op) {
     case BinaryOp::kAdd:
       if (__builtin_add_overflow(a, b, &r)) return overflow();
@@ -152,7 +152,7 @@ bool Evaluator::FloatOp(script::BinaryOp op, double a, double b, Value* out) {
       } else {
         mod = std::copysign(0.0, b);
       }
-      double floordiv;
+      double floordiv = 0;
       if (div != 0) {
         floordiv = std::floor(div);
         if (div - floordiv > 0.5) floordiv += 1.0;

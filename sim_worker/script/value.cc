@@ -306,7 +306,7 @@ int64_t HashInt(int64_t x) {
 int64_t HashDouble(double v) {
   if (std::isinf(v)) return v > 0 ? 314159 : -314159;
   if (std::isnan(v)) return 0;  // CPython hashes NaN by identity.
-  int e;
+  int e = 0;
   double m = std::frexp(v, &e);
   int sign = 1;
   if (m < 0) {
