@@ -111,6 +111,76 @@ absl::StatusOr<Point> AsPoint(absl::string_view skill, absl::string_view name,
   return p;
 }
 
+absl::Status UnknownSkillError(absl::string_view name) {
+  std::vector<std::string> names;
+  for (const SkillSignature& s : SkillTable()) names.push_back(s.name);
+  return absl::NotFoundError(absl::StrFormat("aw has no skill '%s' (skills: %s)", name,
+                                             absl::StrJoin(names, ", ")));
+}
+
+// Python-style binding of a call's arguments to `sig`'s parameters: positional first, then by
+// keyword. The i-th entry points at parameter i's value, or is null for an optional one not
+// given. The message of an error says what a Python function would.
+absl::StatusOr<std::vector<const SkillValue*>> BindArguments(
+    absl::string_view name, const SkillSignature& sig, const std::vector<SkillValue>& positional,
+    const std::vector<std::pair<std::string, SkillValue>>& keyword) {
+  const size_t n = sig.params.size();
+  if (positional.size() > n) {
+    return absl::InvalidArgumentError(absl::StrFormat(
+        "%s() takes at most %d argument%s (%d given)", name, n, n == 1 ? "" : "s",
+        positional.size()));
+  }
+  std::vector<const SkillValue*> bound(n, nullptr);
+  for (size_t i = 0; i < positional.size(); ++i) bound[i] = &positional[i];
+  for (const auto& [key, value] : keyword) {
+    size_t i = 0;
+    while (i < n && key != sig.params[i].name) ++i;
+    if (i == n) {
+      return absl::InvalidArgumentError(
+          absl::StrFormat("%s() got an unexpected keyword argument '%s'", name, key));
+    }
+    if (bound[i] != nullptr) {
+      return absl::InvalidArgumentError(
+          absl::StrFormat("%s() got multiple values for argument '%s'", name, key));
+    }
+    bound[i] = &value;
+  }
+  for (size_t i = 0; i < n; ++i) {
+    if (bound[i] == nullptr && !sig.params[i].optional) {
+      return absl::InvalidArgumentError(absl::StrFormat(
+          "%s() missing required argument '%s'", name, sig.params[i].name));
+    }
+  }
+  return bound;
+}
+
+// The argument text a call is recorded with: the script's own when it gave one, else the
+// Repr() of the arguments.
+std::string ArgsText(const CallSite& site, const std::vector<SkillValue>& positional,
+                     const std::vector<std::pair<std::string, SkillValue>>& keyword) {
+  if (!site.args_text.empty()) return site.args_text;
+  std::vector<std::string> parts;
+  for (const SkillValue& v : positional) parts.push_back(v.Repr());
+  for (const auto& [key, value] : keyword) parts.push_back(absl::StrCat(key, "=", value.Repr()));
+  return absl::StrJoin(parts, ", ");
+}
+
+// fly_path's list of [x, y, z] points.
+absl::StatusOr<std::vector<Point>> AsPointList(absl::string_view skill, const SkillValue& v) {
+  if (v.kind() != SkillValue::Kind::kList) {
+    return absl::InvalidArgumentError(absl::StrFormat(
+        "fly_path: argument 'points' must be a list of [x, y, z] points, got %s %s",
+        v.TypeName(), v.Repr()));
+  }
+  std::vector<Point> points;
+  for (size_t i = 0; i < v.list().size(); ++i) {
+    absl::StatusOr<Point> p = AsPoint(skill, absl::StrFormat("points[%d]", i), v.list()[i]);
+    if (!p.ok()) return p.status();
+    points.push_back(*p);
+  }
+  return points;
+}
+
 }  // namespace
 
 // --- Skill table ------------------------------------------------------------------------------
@@ -723,52 +793,17 @@ absl::StatusOr<SkillValue> Drone::Call(
     absl::string_view name, const std::vector<SkillValue>& positional,
     const std::vector<std::pair<std::string, SkillValue>>& keyword, const CallSite& site) {
   const SkillSignature* sig = FindSkill(name);
-  if (sig == nullptr) {
-    std::vector<std::string> names;
-    for (const SkillSignature& s : SkillTable()) names.push_back(s.name);
-    return absl::NotFoundError(absl::StrFormat("aw has no skill '%s' (skills: %s)", name,
-                                               absl::StrJoin(names, ", ")));
-  }
-  const size_t n = sig->params.size();
-  if (positional.size() > n) {
-    return absl::InvalidArgumentError(absl::StrFormat(
-        "%s() takes at most %d argument%s (%d given)", name, n, n == 1 ? "" : "s",
-        positional.size()));
-  }
-  std::vector<const SkillValue*> bound(n, nullptr);
-  for (size_t i = 0; i < positional.size(); ++i) bound[i] = &positional[i];
-  for (const auto& [key, value] : keyword) {
-    size_t i = 0;
-    while (i < n && key != sig->params[i].name) ++i;
-    if (i == n) {
-      return absl::InvalidArgumentError(
-          absl::StrFormat("%s() got an unexpected keyword argument '%s'", name, key));
-    }
-    if (bound[i] != nullptr) {
-      return absl::InvalidArgumentError(
-          absl::StrFormat("%s() got multiple values for argument '%s'", name, key));
-    }
-    bound[i] = &value;
-  }
-  for (size_t i = 0; i < n; ++i) {
-    if (bound[i] == nullptr && !sig->params[i].optional) {
-      return absl::InvalidArgumentError(absl::StrFormat(
-          "%s() missing required argument '%s'", name, sig->params[i].name));
-    }
-  }
+  if (sig == nullptr) return UnknownSkillError(name);
+  absl::StatusOr<std::vector<const SkillValue*>> bound_or =
+      BindArguments(name, *sig, positional, keyword);
+  if (!bound_or.ok()) return bound_or.status();
+  const std::vector<const SkillValue*>& bound = *bound_or;
   auto number = [&](size_t i, double fallback) -> absl::StatusOr<double> {
     if (bound[i] == nullptr) return fallback;
     return AsNumber(name, sig->params[i], *bound[i]);
   };
 
-  // Record the script's own argument text when it gave one.
-  std::string args_text = site.args_text;
-  if (args_text.empty()) {
-    std::vector<std::string> parts;
-    for (const SkillValue& v : positional) parts.push_back(v.Repr());
-    for (const auto& [key, value] : keyword) parts.push_back(absl::StrCat(key, "=", value.Repr()));
-    args_text = absl::StrJoin(parts, ", ");
-  }
+  const std::string args_text = ArgsText(site, positional, keyword);
   const int first_new_call = trace_.calls_size();
   auto finish = [&](absl::Status status, SkillValue value) -> absl::StatusOr<SkillValue> {
     for (int i = first_new_call; i < trace_.calls_size(); ++i) {
@@ -797,21 +832,11 @@ absl::StatusOr<SkillValue> Drone::Call(
     return finish(FlyTo(*p, *speed), {});
   }
   if (k == "fly_path") {
-    const SkillValue& v = *bound[0];
-    if (v.kind() != SkillValue::Kind::kList) {
-      return fail(absl::InvalidArgumentError(absl::StrFormat(
-          "fly_path: argument 'points' must be a list of [x, y, z] points, got %s %s",
-          v.TypeName(), v.Repr())));
-    }
-    std::vector<Point> points;
-    for (size_t i = 0; i < v.list().size(); ++i) {
-      absl::StatusOr<Point> p = AsPoint(name, absl::StrFormat("points[%d]", i), v.list()[i]);
-      if (!p.ok()) return fail(p.status());
-      points.push_back(*p);
-    }
+    absl::StatusOr<std::vector<Point>> points = AsPointList(name, *bound[0]);
+    if (!points.ok()) return fail(points.status());
     absl::StatusOr<double> speed = number(1, kCruiseSpeedMps);
     if (!speed.ok()) return fail(speed.status());
-    return finish(FlyPath(points, *speed), {});
+    return finish(FlyPath(*points, *speed), {});
   }
   if (k == "set_yaw") {
     absl::StatusOr<double> yaw = number(0, 0);
