@@ -42,8 +42,10 @@ bool SseParser::Feed(absl::string_view bytes,
 }
 
 bool SseParser::EndLine(const std::function<bool(const SseEvent&)>& on_event) {
-  std::string line = std::move(line_);
-  line_.clear();
+  // Swapped, not moved: GCC 12 at -O3 takes a moved-from short string's buffer for unset
+  // (-Wmaybe-uninitialized).
+  std::string line;
+  line.swap(line_);
   if (line.empty()) {
     // A blank line dispatches the event read so far.
     if (!has_data_) {
