@@ -96,6 +96,93 @@ class GuardedExecute final : public uavfarm::v1::SimWorker::Service {
   uavfarm::rpc::CallGuard guard_;
 };
 
+// --worker_id, or host-pid.
+std::string WorkerId() {
+  std::string worker_id = absl::GetFlag(FLAGS_worker_id);
+  if (worker_id.empty()) {
+    char host[256] = "worker";
+    gethostname(host, sizeof host - 1);
+    worker_id = absl::StrCat(host, "-", getpid());
+  }
+  return worker_id;
+}
+
+// How the worker connects to the coordinator and the gateway.
+ClientSecurity ClientSecurityFromFlags(const std::string& token) {
+  ClientSecurity client;
+  client.bearer_token = token;
+  client.tls = absl::GetFlag(FLAGS_tls);
+  client.tls_ca_file = absl::GetFlag(FLAGS_tls_ca);
+  client.tls_server_name = absl::GetFlag(FLAGS_tls_server_name);
+  // The worker's certificate doubles as its client certificate where a client CA is enforced.
+  if (uavfarm::rpc::TlsEnabled(client)) {
+    client.tls_cert_file = absl::GetFlag(FLAGS_tls_cert);
+    client.tls_key_file = absl::GetFlag(FLAGS_tls_key);
+  }
+  return client;
+}
+
+// The Execute and health server of --listen and --health_listen; null when neither is set.
+absl::StatusOr<std::unique_ptr<uavfarm::rpc::RpcServer>> StartServer(const std::string& token,
+                                                                     GuardedExecute& execute) {
+  uavfarm::rpc::RpcServerOptions rpc;
+  rpc.listen = absl::GetFlag(FLAGS_listen);
+  rpc.health_listen = absl::GetFlag(FLAGS_health_listen);
+  rpc.security.bearer_token = token;
+  rpc.security.tls_cert_file = absl::GetFlag(FLAGS_tls_cert);
+  rpc.security.tls_key_file = absl::GetFlag(FLAGS_tls_key);
+  rpc.security.tls_client_ca_file = absl::GetFlag(FLAGS_tls_client_ca);
+  rpc.health_names = {"uavfarm.v1.SimWorker"};
+  if (rpc.listen.empty() && rpc.health_listen.empty()) return nullptr;
+  // Without --listen the main port is a loopback one with only health and reflection.
+  if (rpc.listen.empty()) rpc.listen = "127.0.0.1:0";
+  std::vector<grpc::Service*> services;
+  if (!absl::GetFlag(FLAGS_listen).empty()) services.push_back(&execute);
+  if (services.empty()) rpc.security = {};
+  return uavfarm::rpc::RpcServer::Start(rpc, services);
+}
+
+uavfarm::worker::PullLoopOptions PullLoopOptionsFromFlags(
+    const std::string& worker_id, std::shared_ptr<uavfarm::episode::CpuSlots> cpu,
+    std::shared_ptr<uavfarm::worker::InFlightWindow> window) {
+  uavfarm::worker::PullLoopOptions options;
+  options.worker_id = worker_id;
+  options.heartbeat = absl::Seconds(absl::GetFlag(FLAGS_heartbeat));
+  options.rpc_timeout = absl::Seconds(absl::GetFlag(FLAGS_rpc_timeout));
+  options.max_backoff = absl::Seconds(absl::GetFlag(FLAGS_max_backoff));
+  options.exit_when_idle = absl::GetFlag(FLAGS_exit_when_idle);
+  options.coordinator_name = absl::GetFlag(FLAGS_coordinator);
+  options.log_episodes = absl::GetFlag(FLAGS_log_episodes);
+  options.cpu = std::move(cpu);
+  options.window = std::move(window);
+  return options;
+}
+
+// Waits for the draining `loop` (run by `loop_thread`) to end; past --drain_timeout the
+// episodes still in progress are cancelled.
+void JoinWithinDrainTimeout(uavfarm::worker::PullLoop& loop, std::thread& loop_thread,
+                            const std::string& worker_id) {
+  const double drain_timeout = absl::GetFlag(FLAGS_drain_timeout);
+  if (drain_timeout <= 0) {
+    loop_thread.join();
+    return;
+  }
+  absl::Notification drained;
+  std::thread watchdog([&] {
+    if (drained.WaitForNotificationWithTimeout(absl::Seconds(drain_timeout))) return;
+    uavfarm::base::LogWarning(
+        "worker",
+        absl::StrFormat("drain timeout %gs: cancelling episodes in progress (their leases "
+                        "expire and are redone elsewhere)",
+                        drain_timeout),
+        {{"worker", worker_id}});
+    loop.Stop(/*drain=*/false);
+  });
+  loop_thread.join();
+  drained.Notify();
+  watchdog.join();
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -105,26 +192,12 @@ int main(int argc, char** argv) {
   uavfarm::SetVersionFlag("uavfarm-worker");
   absl::ParseCommandLine(argc, argv);
   uavfarm::base::InitLogFromFlags();
-  std::string worker_id = absl::GetFlag(FLAGS_worker_id);
-  if (worker_id.empty()) {
-    char host[256] = "worker";
-    gethostname(host, sizeof host - 1);
-    worker_id = absl::StrCat(host, "-", getpid());
-  }
+  const std::string worker_id = WorkerId();
   absl::StatusOr<std::string> token = uavfarm::rpc::ResolveBearerToken(
       absl::GetFlag(FLAGS_auth_token_env), absl::GetFlag(FLAGS_auth_token_file));
   if (!token.ok()) return Fail(token.status());
 
-  ClientSecurity client;
-  client.bearer_token = *token;
-  client.tls = absl::GetFlag(FLAGS_tls);
-  client.tls_ca_file = absl::GetFlag(FLAGS_tls_ca);
-  client.tls_server_name = absl::GetFlag(FLAGS_tls_server_name);
-  // The worker's certificate doubles as its client certificate where a client CA is enforced.
-  if (uavfarm::rpc::TlsEnabled(client)) {
-    client.tls_cert_file = absl::GetFlag(FLAGS_tls_cert);
-    client.tls_key_file = absl::GetFlag(FLAGS_tls_key);
-  }
+  const ClientSecurity client = ClientSecurityFromFlags(*token);
 
   // Block the stop signals before any thread starts, then wait for one below.
   sigset_t signals;
@@ -134,25 +207,9 @@ int main(int argc, char** argv) {
   pthread_sigmask(SIG_BLOCK, &signals, nullptr);
 
   GuardedExecute execute(*token);
-  uavfarm::rpc::RpcServerOptions rpc;
-  rpc.listen = absl::GetFlag(FLAGS_listen);
-  rpc.health_listen = absl::GetFlag(FLAGS_health_listen);
-  rpc.security.bearer_token = *token;
-  rpc.security.tls_cert_file = absl::GetFlag(FLAGS_tls_cert);
-  rpc.security.tls_key_file = absl::GetFlag(FLAGS_tls_key);
-  rpc.security.tls_client_ca_file = absl::GetFlag(FLAGS_tls_client_ca);
-  rpc.health_names = {"uavfarm.v1.SimWorker"};
-  std::unique_ptr<uavfarm::rpc::RpcServer> server;
-  if (!rpc.listen.empty() || !rpc.health_listen.empty()) {
-    // Without --listen the main port is a loopback one with only health and reflection.
-    if (rpc.listen.empty()) rpc.listen = "127.0.0.1:0";
-    std::vector<grpc::Service*> services;
-    if (!absl::GetFlag(FLAGS_listen).empty()) services.push_back(&execute);
-    if (services.empty()) rpc.security = {};
-    auto started = uavfarm::rpc::RpcServer::Start(rpc, services);
-    if (!started.ok()) return Fail(started.status());
-    server = *std::move(started);
-  }
+  absl::StatusOr<std::unique_ptr<uavfarm::rpc::RpcServer>> started = StartServer(*token, execute);
+  if (!started.ok()) return Fail(started.status());
+  std::unique_ptr<uavfarm::rpc::RpcServer> server = *std::move(started);
 
   auto gateway = uavfarm::rpc::MakeChannel(absl::GetFlag(FLAGS_gateway), client);
   if (!gateway.ok()) return Fail(gateway.status());
@@ -174,17 +231,8 @@ int main(int argc, char** argv) {
   std::unique_ptr<uavfarm::episode::EpisodeRunner> runner =
       uavfarm::episode::MakeClosedLoopRunner(*gateway, runner_options);
 
-  uavfarm::worker::PullLoopOptions options;
-  options.worker_id = worker_id;
-  options.heartbeat = absl::Seconds(absl::GetFlag(FLAGS_heartbeat));
-  options.rpc_timeout = absl::Seconds(absl::GetFlag(FLAGS_rpc_timeout));
-  options.max_backoff = absl::Seconds(absl::GetFlag(FLAGS_max_backoff));
-  options.exit_when_idle = absl::GetFlag(FLAGS_exit_when_idle);
-  options.coordinator_name = absl::GetFlag(FLAGS_coordinator);
-  options.log_episodes = absl::GetFlag(FLAGS_log_episodes);
-  options.cpu = cpu;
-  options.window = window;
-  uavfarm::worker::PullLoop loop(*coordinator, runner.get(), options);
+  uavfarm::worker::PullLoop loop(*coordinator, runner.get(),
+                                 PullLoopOptionsFromFlags(worker_id, cpu, window));
   // The loop ending by itself (--exit_when_idle) wakes the signal wait with SIGTERM.
   std::atomic<bool> finished_alone{false};
   std::thread loop_thread([&] {
@@ -215,25 +263,7 @@ int main(int argc, char** argv) {
   }
   if (server) server->SetServing(false);
   loop.Stop(/*drain=*/true);
-  const double drain_timeout = absl::GetFlag(FLAGS_drain_timeout);
-  if (drain_timeout > 0) {
-    absl::Notification drained;
-    std::thread watchdog([&] {
-      if (drained.WaitForNotificationWithTimeout(absl::Seconds(drain_timeout))) return;
-      uavfarm::base::LogWarning(
-          "worker",
-          absl::StrFormat("drain timeout %gs: cancelling episodes in progress (their leases "
-                          "expire and are redone elsewhere)",
-                          drain_timeout),
-          {{"worker", worker_id}});
-      loop.Stop(/*drain=*/false);
-    });
-    loop_thread.join();
-    drained.Notify();
-    watchdog.join();
-  } else {
-    loop_thread.join();
-  }
+  JoinWithinDrainTimeout(loop, loop_thread, worker_id);
   if (server) server->Shutdown(2);
   const int reported = loop.episodes_reported();
   uavfarm::base::LogInfo("worker", absl::StrCat("stopped after ", reported, " episodes"),
