@@ -388,16 +388,17 @@ absl::StatusOr<std::string> RenderLinePlot(const LinePlot& plot) {
   return out;
 }
 
-absl::StatusOr<std::string> RenderGroupedBars(const GroupedBars& chart) {
-  if (chart.series.empty()) return absl::InvalidArgumentError("bar chart: no series");
-  if (chart.categories.empty()) return absl::InvalidArgumentError("bar chart: no categories");
+namespace {
+
+// Checks that every series of `chart` has a name and one value (and error bar and sample size,
+// if any) per category; widens [*y_lo, *y_hi] to the finite values and collects the names.
+absl::Status CheckBarSeries(const GroupedBars& chart, double* y_lo, double* y_hi,
+                            std::vector<std::string>* names) {
   const size_t n = chart.categories.size();
-  double y_lo = 0, y_hi = 0;
-  std::vector<std::string> names;
   for (size_t i = 0; i < chart.series.size(); ++i) {
     const BarSeries& s = chart.series[i];
     if (absl::Status st = CheckName("series", i, s.name); !st.ok()) return st;
-    names.push_back(s.name);
+    names->push_back(s.name);
     if (s.values.size() != n) {
       return absl::InvalidArgumentError(absl::StrCat("series '", s.name, "': ", s.values.size(),
                                                      " values for ", n, " categories"));
@@ -412,10 +413,22 @@ absl::StatusOr<std::string> RenderGroupedBars(const GroupedBars& chart) {
     }
     for (size_t k = 0; k < n; ++k) {
       for (double v : {s.values[k], s.lo.empty() ? NAN : s.lo[k], s.hi.empty() ? NAN : s.hi[k]}) {
-        if (std::isfinite(v)) y_lo = std::min(y_lo, v), y_hi = std::max(y_hi, v);
+        if (std::isfinite(v)) *y_lo = std::min(*y_lo, v), *y_hi = std::max(*y_hi, v);
       }
     }
   }
+  return absl::OkStatus();
+}
+
+}  // namespace
+
+absl::StatusOr<std::string> RenderGroupedBars(const GroupedBars& chart) {
+  if (chart.series.empty()) return absl::InvalidArgumentError("bar chart: no series");
+  if (chart.categories.empty()) return absl::InvalidArgumentError("bar chart: no categories");
+  const size_t n = chart.categories.size();
+  double y_lo = 0, y_hi = 0;
+  std::vector<std::string> names;
+  if (absl::Status st = CheckBarSeries(chart, &y_lo, &y_hi, &names); !st.ok()) return st;
   const size_t m = chart.series.size();
   // Bars narrow as categories grow, so the plot stays within kMaxBarsWidth (a chart of 20
   // tasks x 4 methods is as wide as one of 9 tasks) down to 3 px bars.
