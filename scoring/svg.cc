@@ -710,6 +710,65 @@ double North(const NedPoint& p) { return p.x; }
 double East(const NedPoint& p) { return p.y; }
 double Altitude(const NedPoint& p) { return -p.z; }
 
+// Markers on the same pixel share one label ("3,4"): where it points and the actions it names.
+struct ActionLabel {
+  double x, y;
+  std::vector<int> numbers;
+};
+
+// The heading arrows of `path` in a panel, each kept clear of the labels placed later.
+void DrawHeadings(std::string* out, const FlightPath& path, const PanelView& view,
+                  const Scale& hs, const Scale& vs, const char* colour, LabelLayout* layout) {
+  double last_x = NAN, last_y = NAN, last_yaw = NAN;
+  for (const NedPoint& p : path.headings) {
+    if (std::isnan(p.yaw)) continue;
+    const double x = hs(view.h(p)), y = vs(view.v(p)), yaw = NormalYaw(p.yaw);
+    // A call that neither moved nor turned (a query, a wait) would only redraw the arrow.
+    const double turn = std::fabs(yaw - last_yaw);
+    if (std::fabs(x - last_x) < 0.5 && std::fabs(y - last_y) < 0.5 &&
+        std::min(turn, 360 - turn) < 0.5) {
+      continue;
+    }
+    last_x = x, last_y = y, last_yaw = yaw;
+    layout->Avoid(HeadingArrow(out, x, y, yaw, path.reference, colour,
+                               absl::StrCat(path.reference ? "expected heading " : "heading ",
+                                            absl::StrFormat("%.0f", yaw), " deg")));
+  }
+}
+
+// The action-number labels of `path` in the panel `clip`, placed where `layout` has room.
+void DrawLabels(std::string* out, const FlightPath& path, const std::string& clip,
+                const std::vector<ActionLabel>& labels, LabelLayout* layout) {
+  if (labels.empty()) return;
+  absl::StrAppend(out, "<g class=\"labels\" data-series=\"", EscapeXml(path.name),
+                  "\" data-panel=\"", clip, "\">\n");
+  for (const ActionLabel& l : labels) {
+    bool mismatch = false;
+    for (const ActionMarker& a : path.actions) {
+      if (a.mismatch && std::find(l.numbers.begin(), l.numbers.end(), a.number) !=
+                            l.numbers.end()) {
+        mismatch = true;
+      }
+    }
+    std::vector<std::string> names;
+    for (int n : l.numbers) names.push_back(absl::StrCat(path.reference ? "E" : "", n));
+    const std::string text = absl::StrJoin(names, ",");
+    // Flown labels preferably above-right, reference labels below-left, so both stay
+    // readable where the paths coincide.
+    const std::vector<LabelSpot> spots =
+        path.reference
+            ? std::vector<LabelSpot>{{l.x - 8, l.y + 17, "end"}, {l.x + 8, l.y + 17, "start"},
+                                     {l.x - 8, l.y - 8, "end"}, {l.x + 8, l.y - 8, "start"}}
+            : std::vector<LabelSpot>{{l.x + 8, l.y - 8, "start"}, {l.x - 8, l.y - 8, "end"},
+                                     {l.x + 8, l.y + 17, "start"}, {l.x - 8, l.y + 17, "end"}};
+    const LabelSpot at = layout->Place(spots, text, kTickSize);
+    Text(out, at.x, at.y, text, kTickSize, at.anchor,
+         absl::StrCat("fill=\"", mismatch ? kMismatch : (path.reference ? kReference : "#111111"),
+                      "\"", mismatch ? " font-weight=\"bold\"" : ""));
+  }
+  absl::StrAppend(out, "</g>\n");
+}
+
 void DrawPanel(std::string* out, const FlightPathPlot& plot, const PanelView& view, double left,
                double top, double size) {
   double h_lo = std::numeric_limits<double>::infinity(), h_hi = -h_lo, v_lo = h_lo, v_hi = -h_lo;
@@ -743,11 +802,7 @@ void DrawPanel(std::string* out, const FlightPathPlot& plot, const PanelView& vi
   // Labels are placed once every marker and arrow of the panel is known, and drawn outside the
   // clipped groups (the layout keeps them inside the frame).
   LabelLayout layout({left + 2, top + 2, left + size - 2, top + size - 2});
-  struct Label {
-    double x, y;
-    std::vector<int> numbers;
-  };
-  std::vector<std::vector<Label>> labels(plot.paths.size());
+  std::vector<std::vector<ActionLabel>> labels(plot.paths.size());
   size_t flown = 0;
   for (size_t i = 0; i < plot.paths.size(); ++i) {
     const FlightPath& path = plot.paths[i];
@@ -760,23 +815,7 @@ void DrawPanel(std::string* out, const FlightPathPlot& plot, const PanelView& vi
                     "\" fill=\"none\" stroke=\"", colour, "\" stroke-width=\"",
                     path.reference ? "2" : "2.5", "\" stroke-linejoin=\"round\"",
                     path.reference ? " stroke-dasharray=\"7 5\"" : "", "/>\n");
-    if (view.headings) {
-      double last_x = NAN, last_y = NAN, last_yaw = NAN;
-      for (const NedPoint& p : path.headings) {
-        if (std::isnan(p.yaw)) continue;
-        const double x = hs(view.h(p)), y = vs(view.v(p)), yaw = NormalYaw(p.yaw);
-        // A call that neither moved nor turned (a query, a wait) would only redraw the arrow.
-        const double turn = std::fabs(yaw - last_yaw);
-        if (std::fabs(x - last_x) < 0.5 && std::fabs(y - last_y) < 0.5 &&
-            std::min(turn, 360 - turn) < 0.5) {
-          continue;
-        }
-        last_x = x, last_y = y, last_yaw = yaw;
-        layout.Avoid(HeadingArrow(out, x, y, yaw, path.reference, colour,
-                                  absl::StrCat(path.reference ? "expected heading " : "heading ",
-                                               absl::StrFormat("%.0f", yaw), " deg")));
-      }
-    }
+    if (view.headings) DrawHeadings(out, path, view, hs, vs, colour, &layout);
     if (!path.points.empty()) {
       const NedPoint& s = path.points.front();
       absl::StrAppend(out, "<circle class=\"start\" cx=\"", Num(hs(view.h(s))), "\" cy=\"",
@@ -802,7 +841,7 @@ void DrawPanel(std::string* out, const FlightPathPlot& plot, const PanelView& vi
       layout.Avoid({x - 6, y - 6, x + 6, y + 6});
       // Markers on the same pixel share one label, "3,4"; nearby ones get stacked labels.
       bool merged = false;
-      for (Label& l : labels[i]) {
+      for (ActionLabel& l : labels[i]) {
         if (std::fabs(l.x - x) < 6 && std::fabs(l.y - y) < 6) {
           l.numbers.push_back(a.number);
           merged = true;
@@ -814,35 +853,7 @@ void DrawPanel(std::string* out, const FlightPathPlot& plot, const PanelView& vi
     absl::StrAppend(out, "</g>\n");
   }
   for (size_t i = 0; i < plot.paths.size(); ++i) {
-    const FlightPath& path = plot.paths[i];
-    if (labels[i].empty()) continue;
-    absl::StrAppend(out, "<g class=\"labels\" data-series=\"", EscapeXml(path.name),
-                    "\" data-panel=\"", clip, "\">\n");
-    for (const Label& l : labels[i]) {
-      bool mismatch = false;
-      for (const ActionMarker& a : path.actions) {
-        if (a.mismatch && std::find(l.numbers.begin(), l.numbers.end(), a.number) !=
-                              l.numbers.end()) {
-          mismatch = true;
-        }
-      }
-      std::vector<std::string> names;
-      for (int n : l.numbers) names.push_back(absl::StrCat(path.reference ? "E" : "", n));
-      const std::string text = absl::StrJoin(names, ",");
-      // Flown labels preferably above-right, reference labels below-left, so both stay
-      // readable where the paths coincide.
-      const std::vector<LabelSpot> spots =
-          path.reference
-              ? std::vector<LabelSpot>{{l.x - 8, l.y + 17, "end"}, {l.x + 8, l.y + 17, "start"},
-                                       {l.x - 8, l.y - 8, "end"}, {l.x + 8, l.y - 8, "start"}}
-              : std::vector<LabelSpot>{{l.x + 8, l.y - 8, "start"}, {l.x - 8, l.y - 8, "end"},
-                                       {l.x + 8, l.y + 17, "start"}, {l.x - 8, l.y + 17, "end"}};
-      const LabelSpot at = layout.Place(spots, text, kTickSize);
-      Text(out, at.x, at.y, text, kTickSize, at.anchor,
-           absl::StrCat("fill=\"", mismatch ? kMismatch : (path.reference ? kReference : "#111111"),
-                        "\"", mismatch ? " font-weight=\"bold\"" : ""));
-    }
-    absl::StrAppend(out, "</g>\n");
+    DrawLabels(out, plot.paths[i], clip, labels[i], &layout);
   }
 }
 
