@@ -857,12 +857,9 @@ void DrawPanel(std::string* out, const FlightPathPlot& plot, const PanelView& vi
   }
 }
 
-}  // namespace
-
-absl::StatusOr<std::string> RenderFlightPaths(const FlightPathPlot& plot) {
-  if (plot.paths.empty()) return absl::InvalidArgumentError("flight-path plot: no paths");
-  bool any_point = false;
-  bool any_mismatch = false;
+// Checks that every path of `plot` has a name and finite points, headings and action
+// positions; tells whether any path has a point and whether any action is a mismatch.
+absl::Status CheckPaths(const FlightPathPlot& plot, bool* any_point, bool* any_mismatch) {
   auto finite = [](const NedPoint& p) {
     return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z) && !std::isinf(p.yaw);
   };
@@ -887,10 +884,20 @@ absl::StatusOr<std::string> RenderFlightPaths(const FlightPathPlot& plot) {
             absl::StrCat("path '", path.name, "': action ", path.actions[k].number,
                          " is not at a finite position"));
       }
-      any_mismatch |= path.actions[k].mismatch;
+      *any_mismatch |= path.actions[k].mismatch;
     }
-    any_point |= !path.points.empty();
+    *any_point |= !path.points.empty();
   }
+  return absl::OkStatus();
+}
+
+}  // namespace
+
+absl::StatusOr<std::string> RenderFlightPaths(const FlightPathPlot& plot) {
+  if (plot.paths.empty()) return absl::InvalidArgumentError("flight-path plot: no paths");
+  bool any_point = false;
+  bool any_mismatch = false;
+  if (absl::Status st = CheckPaths(plot, &any_point, &any_mismatch); !st.ok()) return st;
   if (!any_point) return absl::InvalidArgumentError("flight-path plot: every path is empty");
 
   double n_ext = 0, e_ext = 0;
