@@ -70,25 +70,21 @@ int Fail(const std::string& message, int code = 2) {
   return code;
 }
 
-}  // namespace
+// The helpers below return 0 when they succeed, else the exit code after printing why (Fail).
 
-int RunEvalAccuracy(const Args& args) {
-  if (!args.empty()) return Fail(absl::StrCat("unexpected argument '", args[0], "'"));
-  const std::string dir = absl::GetFlag(FLAGS_clgsce);
-  if (dir.empty()) return Fail("--clgsce DIR is required (tasks and the published item set)");
-
-  episode::EvalAccuracyOptions options;
-  options.repetitions = absl::GetFlag(FLAGS_eval_repetitions);
-  options.observation = absl::GetFlag(FLAGS_eval_observation);
-  options.seed = absl::GetFlag(FLAGS_eval_seed);
-  options.parallel = absl::GetFlag(FLAGS_eval_parallel);
-  options.prompt_pack = absl::GetFlag(FLAGS_eval_prompt_pack);
-  if (options.prompt_pack == "clgsce") options.prompt_pack = "clgsce:" + dir;
+// The evaluation's options from the flags, but for the profile; `dir` is --clgsce.
+int ReadOptions(const std::string& dir, episode::EvalAccuracyOptions* options) {
+  options->repetitions = absl::GetFlag(FLAGS_eval_repetitions);
+  options->observation = absl::GetFlag(FLAGS_eval_observation);
+  options->seed = absl::GetFlag(FLAGS_eval_seed);
+  options->parallel = absl::GetFlag(FLAGS_eval_parallel);
+  options->prompt_pack = absl::GetFlag(FLAGS_eval_prompt_pack);
+  if (options->prompt_pack == "clgsce") options->prompt_pack = "clgsce:" + dir;
   const std::string rule = absl::GetFlag(FLAGS_eval_stop_rule);
   if (rule == "contains-yes") {
-    options.stop_rule = v1::STOP_RULE_CONTAINS_YES;
+    options->stop_rule = v1::STOP_RULE_CONTAINS_YES;
   } else if (rule == "first-word") {
-    options.stop_rule = v1::STOP_RULE_FIRST_WORD;
+    options->stop_rule = v1::STOP_RULE_FIRST_WORD;
   } else {
     return Fail(absl::StrCat("--eval_stop_rule: unknown '", rule, "' (contains-yes, first-word)"));
   }
@@ -98,24 +94,24 @@ int RunEvalAccuracy(const Args& args) {
     bool found = false;
     for (const v1::EvaluatorConfig& c : paper) {
       if (c.name() == name) {
-        options.configs.push_back(c);
+        options->configs.push_back(c);
         found = true;
       }
     }
     if (!found) return Fail(absl::StrCat("--eval_configs: unknown configuration '", name, "' (1..4)"));
   }
-  const std::string format = absl::GetFlag(FLAGS_format);
-  if (format != "md" && format != "csv" && format != "json") {
-    return Fail(absl::StrCat("--format: '", format, "' is not md, csv or json"));
-  }
+  return 0;
+}
 
-  std::vector<episode::EvalItem> items;
+// The items of --eval_items, in its order; script observations are rendered by `observation`.
+int LoadItems(const std::string& dir, const std::string& observation,
+              std::vector<episode::EvalItem>* items) {
   for (absl::string_view source : absl::StrSplit(absl::GetFlag(FLAGS_eval_items), ',',
                                                  absl::SkipWhitespace())) {
     if (source == "published") {
       absl::StatusOr<std::vector<episode::EvalItem>> p = episode::LoadPublishedEvalSet(dir);
       if (!p.ok()) return Fail(std::string(p.status().message()), 1);
-      items.insert(items.end(), p->begin(), p->end());
+      items->insert(items->end(), p->begin(), p->end());
     } else if (absl::ConsumePrefix(&source, "scripts:")) {
       const std::string set = absl::GetFlag(FLAGS_set).empty() ? "advanced" : absl::GetFlag(FLAGS_set);
       absl::StatusOr<v1::Suite> suite = datasets::LoadClgsceSuite(dir, set);
@@ -126,77 +122,123 @@ int RunEvalAccuracy(const Args& args) {
       absl::StatusOr<scoring::Preset> preset =
           scoring::FindPreset(absl::GetFlag(FLAGS_scoring_preset));
       if (!preset.ok()) return Fail(std::string(preset.status().message()));
-      absl::StatusOr<std::vector<episode::EvalItem>> s = episode::EvalItemsFromScripts(
-          *cases, options.observation, v1::SimSettings(), *preset);
+      absl::StatusOr<std::vector<episode::EvalItem>> s =
+          episode::EvalItemsFromScripts(*cases, observation, v1::SimSettings(), *preset);
       if (!s.ok()) return Fail(std::string(s.status().message()), 1);
-      items.insert(items.end(), s->begin(), s->end());
+      items->insert(items->end(), s->begin(), s->end());
     } else {
       return Fail(absl::StrCat("--eval_items: unknown source '", source,
                                "' (published or scripts:DIR)"));
     }
   }
+  return 0;
+}
+
+// An in-process gateway logs a line per call — 480 for the published items — which would bury
+// the result: those lines are verbose log events, failed calls warnings, and --eval_log keeps
+// every line in a file. While installed, the lines go to the file and the quiet ones are counted.
+struct QuietLog {
+  std::shared_ptr<std::ofstream> file;
+  std::shared_ptr<std::atomic<int64_t>> quiet = std::make_shared<std::atomic<int64_t>>(0);
+  gateway::LogSink previous;
+  bool installed = false;
+  ~QuietLog() {
+    if (installed) gateway::SetLogSink(std::move(previous));
+  }
+};
+
+absl::Status InstallQuietLog(QuietLog* quiet_log) {
+  const std::string path = absl::GetFlag(FLAGS_eval_log);
+  if (path.empty()) return absl::OkStatus();  // The farm's log filters by level.
+  quiet_log->file = std::make_shared<std::ofstream>(path, std::ios::app);
+  if (!*quiet_log->file) return absl::UnavailableError(absl::StrCat("cannot write ", path));
+  auto file = quiet_log->file;
+  auto quiet = quiet_log->quiet;
+  auto mu = std::make_shared<std::mutex>();
+  quiet_log->previous = gateway::SetLogSink([file, quiet, mu](absl::string_view line) {
+    std::lock_guard<std::mutex> lock(*mu);
+    *file << line << '\n';
+    if (absl::StrContains(line, " status=")) {
+      base::LogWarning("gateway", line);
+    } else {
+      ++*quiet;
+    }
+  });
+  quiet_log->installed = true;
+  return absl::OkStatus();
+}
+
+// Starts the gateway of this process (without --eval_gateway): the config of
+// --eval_gateway_config, else the synthetic LLM, then the default profile and `*synthetic`.
+int StartLocalGateway(QuietLog* quiet_log, episode::EvalAccuracyOptions* options,
+                      bool* synthetic, std::unique_ptr<gateway::GatewayServer>* local) {
+  gateway::GatewayServerOptions server;
+  server.http_enabled = false;
+  synthetic::RegisterSyntheticProvider(&server.gateway.providers);
+  if (!absl::GetFlag(FLAGS_eval_gateway_config).empty()) {
+    absl::StatusOr<v1::GatewayConfig> config =
+        gateway::LoadGatewayConfig(absl::GetFlag(FLAGS_eval_gateway_config));
+    if (!config.ok()) return Fail(std::string(config.status().message()), 1);
+    server.gateway.config = *std::move(config);
+  } else {
+    v1::ModelProfile* p = server.gateway.config.add_profiles();
+    p->set_name("synthetic");
+    p->set_provider("synthetic");
+    p->set_model("synthetic-evaluator");
+    if (options->profile.empty()) options->profile = "synthetic";
+    *synthetic = true;
+  }
+  if (absl::Status s = InstallQuietLog(quiet_log); !s.ok()) {
+    return Fail(std::string(s.message()), 1);
+  }
+  absl::StatusOr<std::unique_ptr<gateway::GatewayServer>> started =
+      gateway::GatewayServer::Start(std::move(server));
+  if (!started.ok()) return Fail(std::string(started.status().message()), 1);
+  *local = *std::move(started);
+  return 0;
+}
+
+// Prints `output` to stdout, or writes it to --out.
+int WriteOutput(const std::string& output, bool synthetic) {
+  const std::string out = absl::GetFlag(FLAGS_out);
+  if (out.empty()) {
+    std::fputs(output.c_str(), stdout);
+  } else {
+    std::ofstream file(out, std::ios::binary);
+    file << output;
+    if (!file) return Fail(absl::StrCat("cannot write ", out), 1);
+    if (synthetic) std::fprintf(stderr, "SYNTHETIC LLM: verdicts from the synthetic error model\n");
+  }
+  return 0;
+}
+
+}  // namespace
+
+int RunEvalAccuracy(const Args& args) {
+  if (!args.empty()) return Fail(absl::StrCat("unexpected argument '", args[0], "'"));
+  const std::string dir = absl::GetFlag(FLAGS_clgsce);
+  if (dir.empty()) return Fail("--clgsce DIR is required (tasks and the published item set)");
+
+  episode::EvalAccuracyOptions options;
+  if (int code = ReadOptions(dir, &options); code != 0) return code;
+  const std::string format = absl::GetFlag(FLAGS_format);
+  if (format != "md" && format != "csv" && format != "json") {
+    return Fail(absl::StrCat("--format: '", format, "' is not md, csv or json"));
+  }
+  std::vector<episode::EvalItem> items;
+  if (int code = LoadItems(dir, options.observation, &items); code != 0) return code;
   if (items.empty()) return Fail("no items to evaluate");
 
-  // An in-process gateway logs a line per call — 480 for the published items — which would bury
-  // the result: those lines are verbose log events, failed calls warnings, and --eval_log keeps
-  // every line in a file.
-  struct QuietLog {
-    std::shared_ptr<std::ofstream> file;
-    std::shared_ptr<std::atomic<int64_t>> quiet = std::make_shared<std::atomic<int64_t>>(0);
-    gateway::LogSink previous;
-    bool installed = false;
-    ~QuietLog() {
-      if (installed) gateway::SetLogSink(std::move(previous));
-    }
-  } quiet_log;
-  auto quiet_gateway_log = [&quiet_log]() -> absl::Status {
-    const std::string path = absl::GetFlag(FLAGS_eval_log);
-    if (path.empty()) return absl::OkStatus();  // The farm's log filters by level.
-    quiet_log.file = std::make_shared<std::ofstream>(path, std::ios::app);
-    if (!*quiet_log.file) return absl::UnavailableError(absl::StrCat("cannot write ", path));
-    auto file = quiet_log.file;
-    auto quiet = quiet_log.quiet;
-    auto mu = std::make_shared<std::mutex>();
-    quiet_log.previous = gateway::SetLogSink([file, quiet, mu](absl::string_view line) {
-      std::lock_guard<std::mutex> lock(*mu);
-      *file << line << '\n';
-      if (absl::StrContains(line, " status=")) {
-        base::LogWarning("gateway", line);
-      } else {
-        ++*quiet;
-      }
-    });
-    quiet_log.installed = true;
-    return absl::OkStatus();
-  };
-
-  // Where the evaluator's answers come from.
+  // Where the evaluator's answers come from. The log outlives the gateway that writes to it.
+  QuietLog quiet_log;
   std::unique_ptr<gateway::GatewayServer> local;
   std::string target = absl::GetFlag(FLAGS_eval_gateway);
   options.profile = absl::GetFlag(FLAGS_eval_profile);
   bool synthetic = false;
   if (target.empty()) {
-    gateway::GatewayServerOptions server;
-    server.http_enabled = false;
-    synthetic::RegisterSyntheticProvider(&server.gateway.providers);
-    if (!absl::GetFlag(FLAGS_eval_gateway_config).empty()) {
-      absl::StatusOr<v1::GatewayConfig> config =
-          gateway::LoadGatewayConfig(absl::GetFlag(FLAGS_eval_gateway_config));
-      if (!config.ok()) return Fail(std::string(config.status().message()), 1);
-      server.gateway.config = *std::move(config);
-    } else {
-      v1::ModelProfile* p = server.gateway.config.add_profiles();
-      p->set_name("synthetic");
-      p->set_provider("synthetic");
-      p->set_model("synthetic-evaluator");
-      if (options.profile.empty()) options.profile = "synthetic";
-      synthetic = true;
+    if (int code = StartLocalGateway(&quiet_log, &options, &synthetic, &local); code != 0) {
+      return code;
     }
-    if (absl::Status s = quiet_gateway_log(); !s.ok()) return Fail(std::string(s.message()), 1);
-    absl::StatusOr<std::unique_ptr<gateway::GatewayServer>> started =
-        gateway::GatewayServer::Start(std::move(server));
-    if (!started.ok()) return Fail(std::string(started.status().message()), 1);
-    local = *std::move(started);
     target = local->grpc_target();
   }
   if (options.profile.empty()) return Fail("--eval_profile is required with a gateway");
@@ -223,16 +265,7 @@ int RunEvalAccuracy(const Args& args) {
     output = "SYNTHETIC LLM: the verdicts come from the synthetic error model, not an LLM; this "
              "tests the farm and is no evidence about a model.\n\n" + output;
   }
-  const std::string out = absl::GetFlag(FLAGS_out);
-  if (out.empty()) {
-    std::fputs(output.c_str(), stdout);
-  } else {
-    std::ofstream file(out, std::ios::binary);
-    file << output;
-    if (!file) return Fail(absl::StrCat("cannot write ", out), 1);
-    if (synthetic) std::fprintf(stderr, "SYNTHETIC LLM: verdicts from the synthetic error model\n");
-  }
-  return 0;
+  return WriteOutput(output, synthetic);
 }
 
 }  // namespace uavfarm::cli
