@@ -50,7 +50,8 @@ struct Command {
 };
 
 // Keep sorted by name; `uavfarm help` prints this table. A command's flags are the ones its file
-// (and the helpers it calls) read with absl::GetFlag: keep the list in step with the code.
+// (and the helpers it calls) read with absl::GetFlag: keep the list in step with the code. One
+// entry per command, so the function is as long as the CLI is wide; it holds data, not logic.
 const std::vector<Command>& Commands() {
   static const std::vector<Command>* commands = new std::vector<Command>{
       {"cancel", "stop handing out a sweep's work", "SWEEP_ID",
