@@ -167,10 +167,11 @@ Json Iteration(const v1::EpisodeSpec& spec, const v1::IterationRecord& r) {
 // object below carries exactly the properties that schema lists, nullable ones as null.
 
 // "2026-12-17T08:28:29.250000+00:00": how Inspect writes times (Python's isoformat, UTC).
-std::string IsoTime(double unix_seconds) {
-  if (unix_seconds <= 0) return "";
-  return absl::FormatTime("%Y-%m-%dT%H:%M:%E6S+00:00",
-                          absl::FromUnixMicros(static_cast<int64_t>(std::llround(unix_seconds * 1e6))),
+std::string IsoTime(absl::Time t) {
+  if (t <= absl::UnixEpoch()) return "";
+  const int64_t micros =
+      static_cast<int64_t>(std::llround(absl::ToDoubleMicroseconds(t - absl::UnixEpoch())));
+  return absl::FormatTime("%Y-%m-%dT%H:%M:%E6S+00:00", absl::FromUnixMicros(micros),
                           absl::UTCTimeZone());
 }
 

@@ -20,6 +20,11 @@
 namespace uavfarm::coordinator {
 namespace {
 
+// Times are REAL columns of seconds since the epoch (schema version 1), so they convert here
+// and nowhere else.
+double ColumnSeconds(absl::Time t) { return absl::ToDoubleSeconds(t - absl::UnixEpoch()); }
+absl::Time TimeOfColumn(double seconds) { return absl::UnixEpoch() + absl::Seconds(seconds); }
+
 // Episode status codes in the journal are the v1::EpisodeStatus numbers.
 constexpr int kPending = v1::EPISODE_PENDING;
 constexpr int kRunning = v1::EPISODE_RUNNING;
@@ -379,7 +384,7 @@ absl::Status Journal::Exec(const char* sql) {
 }
 
 absl::Status Journal::CreateSweep(const std::string& sweep_id, const v1::SweepSpec& spec,
-                                  const std::vector<v1::EpisodeSpec>& episodes, double now) {
+                                  const std::vector<v1::EpisodeSpec>& episodes, absl::Time now) {
   // Checked before anything is stored: a string that is not UTF-8 stores, but never parses
   // back, and the sweep would then fail every lease.
   if (const std::string field = base::FirstInvalidUtf8Field(spec); !field.empty()) {
@@ -405,7 +410,7 @@ absl::Status Journal::CreateSweep(const std::string& sweep_id, const v1::SweepSp
     Stmt ins(statements,
              "INSERT INTO sweeps(sweep_id, seq, spec, state, submitted_at) VALUES(?,?,?,?,?)");
     ins.Bind(1, sweep_id).Bind(2, seq.Int(0)).BindBlob(3, spec.SerializeAsString());
-    ins.Bind(4, static_cast<int64_t>(v1::SWEEP_RUNNING)).Bind(5, now);
+    ins.Bind(4, static_cast<int64_t>(v1::SWEEP_RUNNING)).Bind(5, ColumnSeconds(now));
     if (ins.Step() != SQLITE_DONE) return ins.Error("insert sweep");
     for (size_t i = 0; i < episodes.size(); ++i) {
       Stmt e(statements, "INSERT INTO episodes(episode_id, sweep_id, seq, spec, status, priority) "
@@ -437,8 +442,8 @@ absl::StatusOr<std::vector<SweepRow>> Journal::ListSweeps() {
     row.sweep_id = q.Text(0);
     if (!row.spec.ParseFromString(q.Blob(1))) return q.Error("corrupt sweep spec");
     row.state = static_cast<v1::SweepState>(q.Int(2));
-    row.submitted_at = q.Real(3);
-    row.finished_at = q.Real(4);
+    row.submitted_at = TimeOfColumn(q.Real(3));
+    row.finished_at = TimeOfColumn(q.Real(4));
     rows.push_back(std::move(row));
   }
   return rows;
@@ -496,7 +501,7 @@ absl::StatusOr<SweepCounts> Journal::CountsLocked(const std::string& sweep_id) {
 }
 
 absl::StatusOr<std::vector<LeaseRow>> Journal::Lease(const std::string& worker_id, int max,
-                                                     double now, double ttl_s) {
+                                                     absl::Time now, absl::Duration ttl) {
   absl::MutexLock lock(&mu_);
   return InTransaction(*statements_, [&](StatementCache& statements) -> absl::StatusOr<std::vector<LeaseRow>> {
     // Expired leases: the attempt is lost. Re-queue, or fail past the attempt limit.
@@ -504,7 +509,7 @@ absl::StatusOr<std::vector<LeaseRow>> Journal::Lease(const std::string& worker_i
       Stmt expired(statements,
                    "SELECT e.episode_id, e.attempts, s.spec FROM episodes e JOIN sweeps s "
                    "USING(sweep_id) WHERE e.status=? AND e.lease_expires < ?");
-      expired.Bind(1, static_cast<int64_t>(kRunning)).Bind(2, now);
+      expired.Bind(1, static_cast<int64_t>(kRunning)).Bind(2, ColumnSeconds(now));
       std::vector<std::pair<std::string, bool>> changes;  // (episode, give up)
       while (expired.Step() == SQLITE_ROW) {
         v1::SweepSpec spec;
@@ -575,13 +580,14 @@ absl::StatusOr<std::vector<LeaseRow>> Journal::Lease(const std::string& worker_i
         Stmt u(statements, "UPDATE episodes SET status=?, attempts=attempts+1, worker_id=?, "
                     "lease_expires=?, lease_id=episode_id || '-a' || (attempts+1) "
                     "WHERE episode_id=? RETURNING lease_id, attempts");
-        u.Bind(1, static_cast<int64_t>(kRunning)).Bind(2, worker_id).Bind(3, now + ttl_s);
+        u.Bind(1, static_cast<int64_t>(kRunning)).Bind(2, worker_id);
+        u.Bind(3, ColumnSeconds(now + ttl));
         u.Bind(4, episode_id);
         if (u.Step() != SQLITE_ROW) return u.Error("lease episode");
         LeaseRow row;
         row.lease_id = u.Text(0);
         row.worker_id = worker_id;
-        row.expires_at = now + ttl_s;
+        row.expires_at = now + ttl;
         row.episode = std::move(episode);
         row.episode.set_attempt(static_cast<int>(u.Int(1)));
         leases.push_back(std::move(row));
@@ -593,15 +599,15 @@ absl::StatusOr<std::vector<LeaseRow>> Journal::Lease(const std::string& worker_i
 }
 
 absl::StatusOr<std::vector<std::string>> Journal::Heartbeat(
-    const std::string& worker_id, const std::vector<std::string>& lease_ids, double now,
-    double ttl_s) {
+    const std::string& worker_id, const std::vector<std::string>& lease_ids, absl::Time now,
+    absl::Duration ttl) {
   absl::MutexLock lock(&mu_);
   return InTransaction(*statements_, [&](StatementCache& statements) -> absl::StatusOr<std::vector<std::string>> {
     std::vector<std::string> lost;
     for (const std::string& lease_id : lease_ids) {
       Stmt u(statements, "UPDATE episodes SET lease_expires=? WHERE lease_id=? AND status=? AND "
                   "worker_id=?");
-      u.Bind(1, now + ttl_s).Bind(2, lease_id).Bind(3, static_cast<int64_t>(kRunning));
+      u.Bind(1, ColumnSeconds(now + ttl)).Bind(2, lease_id).Bind(3, static_cast<int64_t>(kRunning));
       u.Bind(4, worker_id);
       if (u.Step() != SQLITE_DONE) return u.Error("heartbeat");
       if (sqlite3_changes(statements.db()) == 0) lost.push_back(lease_id);
@@ -611,7 +617,7 @@ absl::StatusOr<std::vector<std::string>> Journal::Heartbeat(
 }
 
 absl::StatusOr<CommitOutcome> Journal::Commit(const std::string& lease_id,
-                                              const v1::EpisodeResult& result, double now) {
+                                              const v1::EpisodeResult& result, absl::Time now) {
   (void)now;
   absl::MutexLock lock(&mu_);
   return InTransaction(*statements_, [&](StatementCache& statements) -> absl::StatusOr<CommitOutcome> {
@@ -704,7 +710,7 @@ absl::StatusOr<int> Journal::ReleaseLeases(const std::string& worker_id) {
   });
 }
 
-absl::StatusOr<int> Journal::Cancel(const std::string& sweep_id, double now) {
+absl::StatusOr<int> Journal::Cancel(const std::string& sweep_id, absl::Time now) {
   absl::MutexLock lock(&mu_);
   return InTransaction(*statements_, [&](StatementCache& statements) -> absl::StatusOr<int> {
     Stmt exists(statements, "SELECT state FROM sweeps WHERE sweep_id=?");
@@ -718,20 +724,21 @@ absl::StatusOr<int> Journal::Cancel(const std::string& sweep_id, double now) {
     if (u.Step() != SQLITE_DONE) return u.Error("cancel");
     const int n = sqlite3_changes(statements.db());
     Stmt s(statements, "UPDATE sweeps SET state=?, finished_at=? WHERE sweep_id=? AND state=?");
-    s.Bind(1, static_cast<int64_t>(v1::SWEEP_CANCELLED)).Bind(2, now).Bind(3, sweep_id);
+    s.Bind(1, static_cast<int64_t>(v1::SWEEP_CANCELLED)).Bind(2, ColumnSeconds(now));
+    s.Bind(3, sweep_id);
     s.Bind(4, static_cast<int64_t>(v1::SWEEP_RUNNING));
     if (s.Step() != SQLITE_DONE) return s.Error("cancel sweep");
     return n;
   });
 }
 
-absl::StatusOr<bool> Journal::FinishIfComplete(const std::string& sweep_id, double now) {
+absl::StatusOr<bool> Journal::FinishIfComplete(const std::string& sweep_id, absl::Time now) {
   absl::MutexLock lock(&mu_);
   absl::StatusOr<SweepCounts> c = CountsLocked(sweep_id);
   if (!c.ok()) return c.status();
   if (c->pending > 0 || c->running > 0) return false;
   Stmt s(*statements_, "UPDATE sweeps SET state=?, finished_at=? WHERE sweep_id=? AND state=?");
-  s.Bind(1, static_cast<int64_t>(v1::SWEEP_DONE)).Bind(2, now).Bind(3, sweep_id);
+  s.Bind(1, static_cast<int64_t>(v1::SWEEP_DONE)).Bind(2, ColumnSeconds(now)).Bind(3, sweep_id);
   s.Bind(4, static_cast<int64_t>(v1::SWEEP_RUNNING));
   if (s.Step() != SQLITE_DONE) return s.Error("finish sweep");
   return true;

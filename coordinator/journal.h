@@ -4,7 +4,8 @@
 // restarted resumes every sweep from it. The file is in WAL mode with a versioned schema; every
 // state change is one transaction, and a result is written in the same transaction that closes
 // its lease, so a result is never lost and never counted twice. Lease times are wall-clock
-// seconds since the epoch because they must survive a restart; they never feed a result.
+// (absl::Time, stored as seconds since the epoch) because they must survive a restart; they
+// never feed a result.
 //
 // Thread-safe: one connection guarded by a mutex.
 #ifndef UAVFARM_COORDINATOR_JOURNAL_H_
@@ -20,6 +21,7 @@
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
 #include "absl/synchronization/mutex.h"
+#include "absl/time/time.h"
 #include "uavfarm/v1/farm.pb.h"
 
 struct sqlite3;
@@ -45,8 +47,8 @@ struct SweepRow {
   std::string sweep_id;
   v1::SweepSpec spec;
   v1::SweepState state = v1::SWEEP_RUNNING;
-  double submitted_at = 0;  // Wall seconds, for elapsed time and ETA only.
-  double finished_at = 0;
+  absl::Time submitted_at = absl::UnixEpoch();  // Wall clock, for elapsed time and ETA only.
+  absl::Time finished_at = absl::UnixEpoch();   // UnixEpoch() while the sweep runs.
 };
 
 // An episode handed out under a lease.
@@ -54,7 +56,7 @@ struct LeaseRow {
   std::string lease_id;
   std::string worker_id;
   v1::EpisodeSpec episode;
-  double expires_at = 0;
+  absl::Time expires_at = absl::UnixEpoch();
 };
 
 // Where one episode stands in the journal.
@@ -100,7 +102,7 @@ class Journal {
   // field, when a string of the spec or of an episode is not valid UTF-8: it could be stored
   // but not read back, and every lease would then fail on it.
   absl::Status CreateSweep(const std::string& sweep_id, const v1::SweepSpec& spec,
-                           const std::vector<v1::EpisodeSpec>& episodes, double now);
+                           const std::vector<v1::EpisodeSpec>& episodes, absl::Time now);
 
   // The sweep, or NotFound naming the id.
   absl::StatusOr<SweepRow> GetSweep(const std::string& sweep_id);
@@ -121,21 +123,21 @@ class Journal {
   // not parse is recorded failed with a reason naming it, never handed out, and never fails
   // the lease of any other episode.
   absl::StatusOr<std::vector<LeaseRow>> Lease(const std::string& worker_id, int max,
-                                              double now, double ttl_s);
+                                              absl::Time now, absl::Duration ttl);
 
-  // Extends the given leases to `now + ttl_s`; returns the ids that are no longer held.
+  // Extends the given leases to `now + ttl`; returns the ids that are no longer held.
   absl::StatusOr<std::vector<std::string>> Heartbeat(const std::string& worker_id,
                                                      const std::vector<std::string>& lease_ids,
-                                                     double now, double ttl_s);
+                                                     absl::Time now, absl::Duration ttl);
 
   // Commits a worker's report. A DONE result is stored with the episode closed; a FAILED one
   // is an attempt that failed. Idempotent by episode id. A result holding invalid UTF-8 (which
   // would store but not read back) is stored with each bad sequence replaced by U+FFFD.
   absl::StatusOr<CommitOutcome> Commit(const std::string& lease_id,
-                                       const v1::EpisodeResult& result, double now);
+                                       const v1::EpisodeResult& result, absl::Time now);
 
   // Marks every pending episode of the sweep cancelled and the sweep cancelled; returns how many.
-  absl::StatusOr<int> Cancel(const std::string& sweep_id, double now);
+  absl::StatusOr<int> Cancel(const std::string& sweep_id, absl::Time now);
 
   // Undoes Cancel: the sweep's cancelled episodes are pending again and the sweep running;
   // returns how many. A running sweep is left as it is (0); FailedPrecondition for a sweep that
@@ -148,7 +150,7 @@ class Journal {
   absl::StatusOr<int> ReleaseLeases(const std::string& worker_id);
 
   // Marks the sweep done when no episode is pending or running; returns whether it is done.
-  absl::StatusOr<bool> FinishIfComplete(const std::string& sweep_id, double now);
+  absl::StatusOr<bool> FinishIfComplete(const std::string& sweep_id, absl::Time now);
 
   // The sweep's episode specs, in plan order. A row whose spec does not parse (damaged on
   // disk) reads as a spec holding only its episode and sweep ids.

@@ -39,9 +39,10 @@ std::string Elapsed(double seconds) {
 
 }  // namespace
 
-std::string FormatUtc(double unix_seconds) {
-  const absl::Time t = absl::FromUnixMicros(static_cast<int64_t>(std::llround(unix_seconds * 1e6)));
-  return absl::FormatTime("%Y-%m-%d %H:%M:%S UTC", t, absl::UTCTimeZone());
+std::string FormatUtc(absl::Time t) {
+  const absl::Time micros = absl::FromUnixMicros(
+      static_cast<int64_t>(std::llround(absl::ToDoubleMicroseconds(t - absl::UnixEpoch()))));
+  return absl::FormatTime("%Y-%m-%d %H:%M:%S UTC", micros, absl::UTCTimeZone());
 }
 
 std::string RenderReportPage(const Report& report, const ReportPageInfo& info,
@@ -68,11 +69,11 @@ std::string RenderReportPage(const Report& report, const ReportPageInfo& info,
                                                        : models,
                   "\n");
   if (!report.prompts.empty()) absl::StrAppend(&out, "- ", report.prompts, "\n");
-  if (info.submitted_at > 0) {
+  if (info.submitted_at > absl::UnixEpoch()) {
     absl::StrAppend(&out, "- Dates (journal, UTC): submitted ", FormatUtc(info.submitted_at));
-    if (info.finished_at >= info.submitted_at && info.finished_at > 0) {
+    if (info.finished_at >= info.submitted_at && info.finished_at > absl::UnixEpoch()) {
       absl::StrAppend(&out, ", finished ", FormatUtc(info.finished_at), " (",
-                      Elapsed(info.finished_at - info.submitted_at), ")");
+                      Elapsed(absl::ToDoubleSeconds(info.finished_at - info.submitted_at)), ")");
     }
     absl::StrAppend(&out, "\n");
   }

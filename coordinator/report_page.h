@@ -19,6 +19,7 @@
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
+#include "absl/time/time.h"
 #include "coordinator/report.h"
 #include "uavfarm/v1/farm.pb.h"
 
@@ -28,8 +29,8 @@ namespace uavfarm::coordinator {
 struct ReportPageInfo {
   std::string sweep_id;
   v1::SweepSpec spec;
-  double submitted_at = 0;  // Journal wall seconds since the epoch; 0 = unknown.
-  double finished_at = 0;
+  absl::Time submitted_at = absl::UnixEpoch();  // From the journal; UnixEpoch() = unknown.
+  absl::Time finished_at = absl::UnixEpoch();
   // How the page refers to the run directory in the reproduce command, e.g. "runs/rep".
   std::string run_dir_display;
   std::vector<std::string> warnings;  // e.g. an unreadable eval-accuracy file.
@@ -51,8 +52,9 @@ absl::Status WriteReportArtifacts(const Report& report, const ReportPageInfo& in
                                   const std::string& run_dir,
                                   const ArtifactOptions& options = {});
 
-// "2025-03-04 05:06:07 UTC" for journal wall seconds.
-std::string FormatUtc(double unix_seconds);
+// "2025-03-04 05:06:07 UTC" for a journal time (rounded to the microsecond, then truncated to
+// the second).
+std::string FormatUtc(absl::Time t);
 
 }  // namespace uavfarm::coordinator
 

@@ -11,12 +11,6 @@
 #include "coordinator/planner.h"
 
 namespace uavfarm::coordinator {
-namespace {
-
-// The journal stores wall times as seconds since the Unix epoch, and durations as seconds.
-double JournalTime(absl::Time t) { return absl::ToDoubleSeconds(t - absl::UnixEpoch()); }
-
-}  // namespace
 
 CoordinatorService::CoordinatorService(Journal* journal, CoordinatorOptions options)
     : journal_(journal), options_(std::move(options)) {
@@ -55,7 +49,7 @@ grpc::Status CoordinatorService::SubmitSweep(grpc::ServerContext*,
       PlanEpisodes(*loaded, sweep_id, max_episodes);
   if (!episodes.ok()) return rpc::ToGrpcStatus(episodes.status());
   absl::Status created =
-      journal_->CreateSweep(sweep_id, request->spec(), *episodes, JournalTime(options_.now()));
+      journal_->CreateSweep(sweep_id, request->spec(), *episodes, options_.now());
   if (!created.ok() && created.code() != absl::StatusCode::kAlreadyExists) {
     return rpc::ToGrpcStatus(created);
   }
@@ -88,8 +82,8 @@ absl::StatusOr<v1::SweepStatus> CoordinatorService::Status(const std::string& sw
     }
   }
   const absl::Time now = options_.now();
-  const double end = row->finished_at > 0 ? row->finished_at : JournalTime(now);
-  s.set_elapsed_s(end - row->submitted_at);
+  const absl::Time end = row->finished_at > absl::UnixEpoch() ? row->finished_at : now;
+  s.set_elapsed_s(absl::ToDoubleSeconds(end - row->submitted_at));
   absl::MutexLock lock(&mu_);
   const Tally* tally = TallyFor(sweep_id);
   s.set_llm_calls(tally->usage.calls);
@@ -173,7 +167,7 @@ grpc::Status CoordinatorService::WatchSweep(grpc::ServerContext* context,
 grpc::Status CoordinatorService::CancelSweep(grpc::ServerContext*,
                                              const v1::CancelSweepRequest* request,
                                              v1::CancelSweepResponse* response) {
-  absl::StatusOr<int> n = journal_->Cancel(request->sweep_id(), JournalTime(options_.now()));
+  absl::StatusOr<int> n = journal_->Cancel(request->sweep_id(), options_.now());
   if (!n.ok()) return rpc::ToGrpcStatus(n.status());
   NoteSweepStateChanged();
   response->set_cancelled(*n);
@@ -200,8 +194,7 @@ grpc::Status CoordinatorService::LeaseEpisodes(grpc::ServerContext*,
   }
   const int max = std::clamp(request->max_episodes(), 1, 64);
   absl::StatusOr<std::vector<LeaseRow>> leases =
-      journal_->Lease(request->worker_id(), max, JournalTime(options_.now()),
-                      absl::ToDoubleSeconds(options_.lease_ttl));
+      journal_->Lease(request->worker_id(), max, options_.now(), options_.lease_ttl);
   if (!leases.ok()) return rpc::ToGrpcStatus(leases.status());
   if (leases->empty()) FinishIdleSweeps();
   for (LeaseRow& row : *leases) {
@@ -223,8 +216,7 @@ grpc::Status CoordinatorService::Heartbeat(grpc::ServerContext*,
                                            v1::HeartbeatResponse* response) {
   std::vector<std::string> ids(request->lease_ids().begin(), request->lease_ids().end());
   absl::StatusOr<std::vector<std::string>> lost =
-      journal_->Heartbeat(request->worker_id(), ids, JournalTime(options_.now()),
-                          absl::ToDoubleSeconds(options_.lease_ttl));
+      journal_->Heartbeat(request->worker_id(), ids, options_.now(), options_.lease_ttl);
   if (!lost.ok()) return rpc::ToGrpcStatus(lost.status());
   for (std::string& id : *lost) response->add_expired_lease_ids(std::move(id));
   return grpc::Status::OK;
@@ -243,7 +235,7 @@ grpc::Status CoordinatorService::ReportEpisode(grpc::ServerContext*,
   }
   const absl::Time now = options_.now();
   absl::StatusOr<CommitOutcome> outcome =
-      journal_->Commit(request->lease_id(), result, JournalTime(now));
+      journal_->Commit(request->lease_id(), result, now);
   if (!outcome.ok()) return rpc::ToGrpcStatus(outcome.status());
   if (*outcome == CommitOutcome::kUnknownLease) {
     return grpc::Status(grpc::StatusCode::NOT_FOUND,
@@ -293,7 +285,7 @@ absl::Status CoordinatorService::MaybeFinish(const std::string& sweep_id) {
     if (!results.ok()) return results.status();
     if (absl::Status s = options_.finisher(journal_, *row, *results); !s.ok()) return s;
   }
-  absl::StatusOr<bool> finished = journal_->FinishIfComplete(sweep_id, JournalTime(options_.now()));
+  absl::StatusOr<bool> finished = journal_->FinishIfComplete(sweep_id, options_.now());
   if (finished.ok() && *finished) NoteSweepStateChanged();
   return finished.status();
 }

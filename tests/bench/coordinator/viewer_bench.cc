@@ -8,6 +8,7 @@
 #include "benchmark/benchmark.h"
 #include "coordinator/journal.h"
 #include "coordinator/viewer/viewer_data.h"
+#include "tests/common/unix_time.h"
 
 namespace uavfarm {
 namespace {
@@ -71,9 +72,9 @@ coordinator::Journal* BigJournal() {
       for (int cap : {0, 3, 6}) e.add_report_caps(cap);
       episodes.push_back(std::move(e));
     }
-    (void)j->CreateSweep("bench-1", spec, episodes, 1);
-    auto leases = j->Lease("w", kEpisodes, 2, 600);
-    for (const auto& l : *leases) (void)j->Commit(l.lease_id, Result(l.episode), 3);
+    (void)j->CreateSweep("bench-1", spec, episodes, At(1));
+    auto leases = j->Lease("w", kEpisodes, At(2), absl::Seconds(600));
+    for (const auto& l : *leases) (void)j->Commit(l.lease_id, Result(l.episode), At(3));
     return j;
   }();
   return journal;

@@ -14,6 +14,7 @@
 #include "gtest/gtest.h"
 #include "sim_worker/episode/llm_client.h"
 #include "sim_worker/worker/pull_loop.h"
+#include "tests/common/unix_time.h"
 #include "tests/common/wait.h"
 
 namespace uavfarm::coordinator {
@@ -172,7 +173,7 @@ TEST(FarmResumeTest, ACancelledSweepResumesAndOnlyACancelledOne) {
   EXPECT_EQ(running.resumed(), 0);  // Running: nothing to do.
 
   EXPECT_EQ(farm.Lease("w").leases_size(), 1);
-  ASSERT_TRUE(farm.server->journal()->Cancel(id, 0).ok());
+  ASSERT_TRUE(farm.server->journal()->Cancel(id, At(0)).ok());
   EXPECT_EQ(farm.Lease("w").leases_size(), 0);
   v1::ResumeSweepResponse resumed;
   ASSERT_TRUE(resume(id, &resumed).ok());

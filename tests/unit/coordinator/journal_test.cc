@@ -8,6 +8,7 @@
 #include "absl/strings/str_cat.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
+#include "tests/common/unix_time.h"
 
 namespace uavfarm::coordinator {
 namespace {
@@ -44,27 +45,27 @@ v1::EpisodeResult Done(const LeaseRow& lease, const std::string& marker = "") {
 TEST(JournalTest, LeaseCommitAndFinish) {
   auto j = Journal::Open(FreshPath());
   ASSERT_TRUE(j.ok()) << j.status();
-  ASSERT_TRUE((*j)->CreateSweep("s", v1::SweepSpec(), Episodes("s", 3), 0).ok());
-  EXPECT_EQ((*j)->CreateSweep("s", v1::SweepSpec(), Episodes("s", 3), 0).code(),
+  ASSERT_TRUE((*j)->CreateSweep("s", v1::SweepSpec(), Episodes("s", 3), At(0)).ok());
+  EXPECT_EQ((*j)->CreateSweep("s", v1::SweepSpec(), Episodes("s", 3), At(0)).code(),
             absl::StatusCode::kAlreadyExists);
-  auto leases = (*j)->Lease("w1", 2, 10, 30);
+  auto leases = (*j)->Lease("w1", 2, At(10), absl::Seconds(30));
   ASSERT_TRUE(leases.ok());
   ASSERT_EQ(leases->size(), 2u);
   EXPECT_EQ((*leases)[0].episode.episode_id(), "s-e0");
   EXPECT_EQ((*leases)[0].episode.attempt(), 1);
   EXPECT_EQ((*j)->Counts("s")->running, 2);
-  EXPECT_EQ(*(*j)->Commit((*leases)[0].lease_id, Done((*leases)[0]), 11),
+  EXPECT_EQ(*(*j)->Commit((*leases)[0].lease_id, Done((*leases)[0]), At(11)),
             CommitOutcome::kAccepted);
   // A late duplicate is acknowledged and ignored.
-  EXPECT_EQ(*(*j)->Commit((*leases)[0].lease_id, Done((*leases)[0], "-dup"), 12),
+  EXPECT_EQ(*(*j)->Commit((*leases)[0].lease_id, Done((*leases)[0], "-dup"), At(12)),
             CommitOutcome::kDuplicate);
-  EXPECT_FALSE(*(*j)->FinishIfComplete("s", 12));
-  EXPECT_EQ(*(*j)->Commit((*leases)[1].lease_id, Done((*leases)[1]), 12),
+  EXPECT_FALSE(*(*j)->FinishIfComplete("s", At(12)));
+  EXPECT_EQ(*(*j)->Commit((*leases)[1].lease_id, Done((*leases)[1]), At(12)),
             CommitOutcome::kAccepted);
-  auto last = (*j)->Lease("w1", 5, 13, 30);
+  auto last = (*j)->Lease("w1", 5, At(13), absl::Seconds(30));
   ASSERT_EQ(last->size(), 1u);
-  EXPECT_EQ(*(*j)->Commit((*last)[0].lease_id, Done((*last)[0]), 14), CommitOutcome::kAccepted);
-  EXPECT_TRUE(*(*j)->FinishIfComplete("s", 15));
+  EXPECT_EQ(*(*j)->Commit((*last)[0].lease_id, Done((*last)[0]), At(14)), CommitOutcome::kAccepted);
+  EXPECT_TRUE(*(*j)->FinishIfComplete("s", At(15)));
   EXPECT_EQ((*j)->GetSweep("s")->state, v1::SWEEP_DONE);
   auto results = (*j)->Results("s");
   ASSERT_EQ(results->size(), 3u);
@@ -77,19 +78,19 @@ TEST(JournalTest, ExpiredLeaseIsHandedOutAgainAndCountedAsAnAttempt) {
   ASSERT_TRUE(j.ok());
   v1::SweepSpec spec;
   spec.set_max_attempts(2);
-  ASSERT_TRUE((*j)->CreateSweep("s", spec, Episodes("s", 1), 0).ok());
-  auto first = (*j)->Lease("dead-worker", 1, 0, 5);
+  ASSERT_TRUE((*j)->CreateSweep("s", spec, Episodes("s", 1), At(0)).ok());
+  auto first = (*j)->Lease("dead-worker", 1, At(0), absl::Seconds(5));
   ASSERT_EQ(first->size(), 1u);
-  EXPECT_TRUE((*j)->Lease("w2", 1, 4, 5)->empty());  // Not expired yet.
-  auto second = (*j)->Lease("w2", 1, 6, 5);
+  EXPECT_TRUE((*j)->Lease("w2", 1, At(4), absl::Seconds(5))->empty());  // Not expired yet.
+  auto second = (*j)->Lease("w2", 1, At(6), absl::Seconds(5));
   ASSERT_EQ(second->size(), 1u);
   EXPECT_EQ((*second)[0].episode.attempt(), 2);
   EXPECT_NE((*second)[0].lease_id, (*first)[0].lease_id);
   // The dead worker's heartbeat learns it lost the lease.
-  auto lost = (*j)->Heartbeat("dead-worker", {(*first)[0].lease_id}, 7, 5);
+  auto lost = (*j)->Heartbeat("dead-worker", {(*first)[0].lease_id}, At(7), absl::Seconds(5));
   EXPECT_THAT(*lost, ::testing::ElementsAre((*first)[0].lease_id));
   // Second attempt expires too: past max_attempts the episode is recorded failed.
-  EXPECT_TRUE((*j)->Lease("w3", 1, 20, 5)->empty());
+  EXPECT_TRUE((*j)->Lease("w3", 1, At(20), absl::Seconds(5))->empty());
   EXPECT_EQ((*j)->Counts("s")->failed, 1);
   auto results = (*j)->Results("s");
   ASSERT_EQ(results->size(), 1u);
@@ -99,11 +100,11 @@ TEST(JournalTest, ExpiredLeaseIsHandedOutAgainAndCountedAsAnAttempt) {
 
 TEST(JournalTest, HeartbeatKeepsALeaseAlive) {
   auto j = Journal::Open(FreshPath());
-  ASSERT_TRUE((*j)->CreateSweep("s", v1::SweepSpec(), Episodes("s", 1), 0).ok());
-  auto l = (*j)->Lease("w", 1, 0, 5);
+  ASSERT_TRUE((*j)->CreateSweep("s", v1::SweepSpec(), Episodes("s", 1), At(0)).ok());
+  auto l = (*j)->Lease("w", 1, At(0), absl::Seconds(5));
   for (double t = 4; t < 30; t += 4) {
-    EXPECT_TRUE((*j)->Heartbeat("w", {(*l)[0].lease_id}, t, 5)->empty());
-    EXPECT_TRUE((*j)->Lease("thief", 1, t + 1, 5)->empty());
+    EXPECT_TRUE((*j)->Heartbeat("w", {(*l)[0].lease_id}, At(t), absl::Seconds(5))->empty());
+    EXPECT_TRUE((*j)->Lease("thief", 1, At(t + 1), absl::Seconds(5))->empty());
   }
 }
 
@@ -111,19 +112,19 @@ TEST(JournalTest, FailedAttemptsRetryThenFailWithReason) {
   auto j = Journal::Open(FreshPath());
   v1::SweepSpec spec;
   spec.set_max_attempts(2);
-  ASSERT_TRUE((*j)->CreateSweep("s", spec, Episodes("s", 1), 0).ok());
+  ASSERT_TRUE((*j)->CreateSweep("s", spec, Episodes("s", 1), At(0)).ok());
   for (int attempt = 1; attempt <= 2; ++attempt) {
-    auto l = (*j)->Lease("w", 1, attempt, 30);
+    auto l = (*j)->Lease("w", 1, At(attempt), absl::Seconds(30));
     ASSERT_EQ(l->size(), 1u);
     v1::EpisodeResult r = Done((*l)[0]);
     r.set_status(v1::EPISODE_FAILED);
     r.set_failure_reason("gateway unavailable");
-    EXPECT_EQ(*(*j)->Commit((*l)[0].lease_id, r, attempt),
+    EXPECT_EQ(*(*j)->Commit((*l)[0].lease_id, r, At(attempt)),
               attempt == 1 ? CommitOutcome::kRetry : CommitOutcome::kFailed);
   }
   EXPECT_EQ((*j)->Counts("s")->failed, 1);
   EXPECT_EQ((*j)->Results("s")->at(0).failure_reason(), "gateway unavailable");
-  EXPECT_TRUE(*(*j)->FinishIfComplete("s", 5));
+  EXPECT_TRUE(*(*j)->FinishIfComplete("s", At(5)));
 }
 
 TEST(JournalTest, LongestEpisodesAreHandedOutFirst) {
@@ -132,22 +133,22 @@ TEST(JournalTest, LongestEpisodesAreHandedOutFirst) {
   eps[0].set_iteration_cap(0);
   eps[1].set_iteration_cap(10);
   eps[2].set_iteration_cap(6);
-  ASSERT_TRUE((*j)->CreateSweep("s", v1::SweepSpec(), eps, 0).ok());
-  auto l = (*j)->Lease("w", 3, 1, 30);
+  ASSERT_TRUE((*j)->CreateSweep("s", v1::SweepSpec(), eps, At(0)).ok());
+  auto l = (*j)->Lease("w", 3, At(1), absl::Seconds(30));
   ASSERT_EQ(l->size(), 3u);
   EXPECT_EQ((*l)[0].episode.episode_id(), "s-e1");
   EXPECT_EQ((*l)[1].episode.episode_id(), "s-e2");
   EXPECT_EQ((*l)[2].episode.episode_id(), "s-e0");
-  for (const auto& row : *l) ASSERT_TRUE((*j)->Commit(row.lease_id, Done(row), 2).ok());
+  for (const auto& row : *l) ASSERT_TRUE((*j)->Commit(row.lease_id, Done(row), At(2)).ok());
   auto results = (*j)->Results("s");  // Results keep plan order.
   EXPECT_EQ((*results)[0].episode_id(), "s-e0");
 }
 
 TEST(JournalTest, ConcurrentSweepsShareWorkersRoundRobin) {
   auto j = Journal::Open(FreshPath());
-  ASSERT_TRUE((*j)->CreateSweep("a", v1::SweepSpec(), Episodes("a", 10), 0).ok());
-  ASSERT_TRUE((*j)->CreateSweep("b", v1::SweepSpec(), Episodes("b", 10), 1).ok());
-  auto l = (*j)->Lease("w", 4, 2, 30);
+  ASSERT_TRUE((*j)->CreateSweep("a", v1::SweepSpec(), Episodes("a", 10), At(0)).ok());
+  ASSERT_TRUE((*j)->CreateSweep("b", v1::SweepSpec(), Episodes("b", 10), At(1)).ok());
+  auto l = (*j)->Lease("w", 4, At(2), absl::Seconds(30));
   ASSERT_EQ(l->size(), 4u);
   std::multiset<std::string> sweeps;
   for (const auto& row : *l) sweeps.insert(row.episode.sweep_id());
@@ -157,14 +158,14 @@ TEST(JournalTest, ConcurrentSweepsShareWorkersRoundRobin) {
 
 TEST(JournalTest, CancelStopsHandingOutWork) {
   auto j = Journal::Open(FreshPath());
-  ASSERT_TRUE((*j)->CreateSweep("s", v1::SweepSpec(), Episodes("s", 5), 0).ok());
-  auto l = (*j)->Lease("w", 1, 1, 30);
-  EXPECT_EQ(*(*j)->Cancel("s", 2), 4);
-  EXPECT_TRUE((*j)->Lease("w", 5, 3, 30)->empty());
+  ASSERT_TRUE((*j)->CreateSweep("s", v1::SweepSpec(), Episodes("s", 5), At(0)).ok());
+  auto l = (*j)->Lease("w", 1, At(1), absl::Seconds(30));
+  EXPECT_EQ(*(*j)->Cancel("s", At(2)), 4);
+  EXPECT_TRUE((*j)->Lease("w", 5, At(3), absl::Seconds(30))->empty());
   EXPECT_EQ((*j)->GetSweep("s")->state, v1::SWEEP_CANCELLED);
-  EXPECT_EQ((*j)->Cancel("nope", 3).status().code(), absl::StatusCode::kNotFound);
+  EXPECT_EQ((*j)->Cancel("nope", At(3)).status().code(), absl::StatusCode::kNotFound);
   // The running episode may still report.
-  EXPECT_EQ(*(*j)->Commit((*l)[0].lease_id, Done((*l)[0]), 4), CommitOutcome::kAccepted);
+  EXPECT_EQ(*(*j)->Commit((*l)[0].lease_id, Done((*l)[0]), At(4)), CommitOutcome::kAccepted);
 }
 
 TEST(JournalTest, ReopenedJournalResumesWhereItWas) {
@@ -172,9 +173,9 @@ TEST(JournalTest, ReopenedJournalResumesWhereItWas) {
   std::string lease_id;
   {
     auto j = Journal::Open(path);
-    ASSERT_TRUE((*j)->CreateSweep("s", v1::SweepSpec(), Episodes("s", 3), 0).ok());
-    auto l = (*j)->Lease("w", 2, 1, 10);
-    ASSERT_EQ(*(*j)->Commit((*l)[0].lease_id, Done((*l)[0]), 2), CommitOutcome::kAccepted);
+    ASSERT_TRUE((*j)->CreateSweep("s", v1::SweepSpec(), Episodes("s", 3), At(0)).ok());
+    auto l = (*j)->Lease("w", 2, At(1), absl::Seconds(10));
+    ASSERT_EQ(*(*j)->Commit((*l)[0].lease_id, Done((*l)[0]), At(2)), CommitOutcome::kAccepted);
     lease_id = (*l)[1].lease_id;
     ASSERT_TRUE((*j)->PutReport("s", "md", "# r").ok());
   }
@@ -190,7 +191,7 @@ TEST(JournalTest, ReopenedJournalResumesWhereItWas) {
   v1::EpisodeResult r;
   r.set_episode_id("s-e1");
   r.set_status(v1::EPISODE_DONE);
-  EXPECT_EQ(*(*j)->Commit(lease_id, r, 3), CommitOutcome::kAccepted);
+  EXPECT_EQ(*(*j)->Commit(lease_id, r, At(3)), CommitOutcome::kAccepted);
   EXPECT_EQ((*j)->GetSweep("zzz").status().code(), absl::StatusCode::kNotFound);
 }
 
@@ -202,24 +203,25 @@ constexpr char kReplacement[] = "\xEF\xBF\xBD";
 int CompleteAll(Journal& j, const std::string& sweep, double now) {
   int done = 0;
   while (true) {
-    auto leases = j.Lease("w", 8, now, 30);
+    auto leases = j.Lease("w", 8, At(now), absl::Seconds(30));
     if (!leases.ok() || leases->empty()) return done;
     for (const LeaseRow& l : *leases) {
       if (l.episode.sweep_id() != sweep) continue;
-      if (*j.Commit(l.lease_id, Done(l), now) == CommitOutcome::kAccepted) ++done;
+      if (*j.Commit(l.lease_id, Done(l), At(now)) == CommitOutcome::kAccepted) ++done;
     }
   }
 }
 
 TEST(JournalTest, AResultHoldingInvalidUtf8IsStoredReadableWithReplacementCharacters) {
   auto j = Journal::Open(FreshPath());
-  ASSERT_TRUE((*j)->CreateSweep("s", v1::SweepSpec(), Episodes("s", 2), 0).ok());
-  auto leases = (*j)->Lease("w", 2, 1, 30);
+  ASSERT_TRUE((*j)->CreateSweep("s", v1::SweepSpec(), Episodes("s", 2), At(0)).ok());
+  auto leases = (*j)->Lease("w", 2, At(1), absl::Seconds(30));
   ASSERT_EQ(leases->size(), 2u);
   v1::EpisodeResult hostile = Done((*leases)[0]);
   hostile.add_iterations()->mutable_trace()->set_log(absl::StrCat("a", kEncodedSurrogate, "b\n"));
-  EXPECT_EQ(*(*j)->Commit((*leases)[0].lease_id, hostile, 2), CommitOutcome::kAccepted);
-  EXPECT_EQ(*(*j)->Commit((*leases)[1].lease_id, Done((*leases)[1]), 2), CommitOutcome::kAccepted);
+  EXPECT_EQ(*(*j)->Commit((*leases)[0].lease_id, hostile, At(2)), CommitOutcome::kAccepted);
+  EXPECT_EQ(*(*j)->Commit((*leases)[1].lease_id, Done((*leases)[1]), At(2)),
+            CommitOutcome::kAccepted);
 
   auto results = (*j)->Results("s");
   ASSERT_TRUE(results.ok()) << results.status();
@@ -235,9 +237,9 @@ TEST(JournalTest, AResultHoldingInvalidUtf8IsStoredReadableWithReplacementCharac
   EXPECT_EQ(summaries->size(), 2u);
 
   // A sweep submitted afterwards runs to the end.
-  ASSERT_TRUE((*j)->CreateSweep("t", v1::SweepSpec(), Episodes("t", 3), 3).ok());
+  ASSERT_TRUE((*j)->CreateSweep("t", v1::SweepSpec(), Episodes("t", 3), At(3)).ok());
   EXPECT_EQ(CompleteAll(**j, "t", 4), 3);
-  EXPECT_TRUE(*(*j)->FinishIfComplete("t", 5));
+  EXPECT_TRUE(*(*j)->FinishIfComplete("t", At(5)));
 }
 
 TEST(JournalTest, ASpecWithInvalidUtf8TaskTextIsRefusedNamingTheTask) {
@@ -245,25 +247,26 @@ TEST(JournalTest, ASpecWithInvalidUtf8TaskTextIsRefusedNamingTheTask) {
   std::vector<v1::EpisodeSpec> episodes = Episodes("s", 2);
   episodes[1].mutable_task()->set_id("basic/2");
   episodes[1].mutable_task()->set_text("Fly 5 meters d\xFFown.");
-  const absl::Status refused = (*j)->CreateSweep("s", v1::SweepSpec(), episodes, 0);
+  const absl::Status refused = (*j)->CreateSweep("s", v1::SweepSpec(), episodes, At(0));
   EXPECT_EQ(refused.code(), absl::StatusCode::kInvalidArgument);
   EXPECT_THAT(refused.message(), ::testing::HasSubstr("task basic/2"));
   EXPECT_THAT(refused.message(), ::testing::HasSubstr("task.text"));
   EXPECT_EQ((*j)->GetSweep("s").status().code(), absl::StatusCode::kNotFound);
 
   // Nothing was stored, so every other sweep leases and finishes.
-  ASSERT_TRUE((*j)->CreateSweep("t", v1::SweepSpec(), Episodes("t", 3), 1).ok());
+  ASSERT_TRUE((*j)->CreateSweep("t", v1::SweepSpec(), Episodes("t", 3), At(1)).ok());
   EXPECT_EQ(CompleteAll(**j, "t", 2), 3);
 }
 
 TEST(JournalTest, UnreadableRowsFailTheirOwnEpisodeOnly) {
   const std::string path = FreshPath();
   auto j = Journal::Open(path);
-  ASSERT_TRUE((*j)->CreateSweep("s", v1::SweepSpec(), Episodes("s", 3), 0).ok());
-  ASSERT_TRUE((*j)->CreateSweep("t", v1::SweepSpec(), Episodes("t", 2), 0).ok());
-  auto first = (*j)->Lease("w", 1, 1, 30);  // s-e0
+  ASSERT_TRUE((*j)->CreateSweep("s", v1::SweepSpec(), Episodes("s", 3), At(0)).ok());
+  ASSERT_TRUE((*j)->CreateSweep("t", v1::SweepSpec(), Episodes("t", 2), At(0)).ok());
+  auto first = (*j)->Lease("w", 1, At(1), absl::Seconds(30));  // s-e0
   ASSERT_EQ(first->size(), 1u);
-  ASSERT_EQ(*(*j)->Commit((*first)[0].lease_id, Done((*first)[0]), 1), CommitOutcome::kAccepted);
+  ASSERT_EQ(*(*j)->Commit((*first)[0].lease_id, Done((*first)[0]), At(1)),
+            CommitOutcome::kAccepted);
   // Rows written by an older build, or damaged on disk: a spec and a result that do not parse
   // (a string field holding 0xFF; a message cut short).
   sqlite3* db = nullptr;
@@ -288,18 +291,18 @@ TEST(JournalTest, UnreadableRowsFailTheirOwnEpisodeOnly) {
   // Leasing goes on past the unreadable spec: s-e2 and both of t's episodes are handed out.
   std::set<std::string> leased;
   while (true) {
-    auto l = (*j)->Lease("w", 8, 2, 30);
+    auto l = (*j)->Lease("w", 8, At(2), absl::Seconds(30));
     ASSERT_TRUE(l.ok()) << l.status();
     if (l->empty()) break;
     for (const LeaseRow& row : *l) {
       leased.insert(row.episode.episode_id());
-      ASSERT_EQ(*(*j)->Commit(row.lease_id, Done(row), 2), CommitOutcome::kAccepted);
+      ASSERT_EQ(*(*j)->Commit(row.lease_id, Done(row), At(2)), CommitOutcome::kAccepted);
     }
   }
   EXPECT_EQ(leased, (std::set<std::string>{"s-e2", "t-e0", "t-e1"}));
   EXPECT_EQ((*j)->Counts("s")->failed, 1);
-  EXPECT_TRUE(*(*j)->FinishIfComplete("s", 3));
-  EXPECT_TRUE(*(*j)->FinishIfComplete("t", 3));
+  EXPECT_TRUE(*(*j)->FinishIfComplete("s", At(3)));
+  EXPECT_TRUE(*(*j)->FinishIfComplete("t", At(3)));
 
   // The unreadable result reads as that episode's failure, naming it; the others read.
   auto results = (*j)->Results("s");

@@ -13,6 +13,7 @@
 #include "coordinator/report_page.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
+#include "tests/common/unix_time.h"
 
 namespace uavfarm::coordinator {
 namespace {
@@ -60,7 +61,7 @@ void MakeRun(const fs::path& dir, const v1::SweepSpec& spec) {
   {
     auto journal = Journal::Open((dir / kRunJournalFile).string());
     ASSERT_TRUE(journal.ok()) << journal.status();
-    ASSERT_TRUE((*journal)->CreateSweep(SweepIdFor(spec), spec, {}, 1700000000).ok());
+    ASSERT_TRUE((*journal)->CreateSweep(SweepIdFor(spec), spec, {}, At(1700000000)).ok());
   }
   std::ofstream(dir / "llm-cache.sqlite") << "cache";
   std::ofstream(dir / "report.md") << "# page";

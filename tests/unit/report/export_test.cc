@@ -18,6 +18,7 @@
 #include "coordinator/journal.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
+#include "tests/common/unix_time.h"
 #include "tests/unit/report/command.h"
 #include "nlohmann/json.hpp"
 #include "tests/unit/report/fixture.h"
@@ -92,17 +93,17 @@ void WriteFixtureRun(const Fixture& f, const fs::path& run, size_t committed = ~
   fs::create_directories(run);
   auto journal = coordinator::Journal::Open((run / "journal.db").string());
   ASSERT_TRUE(journal.ok()) << journal.status();
-  ASSERT_TRUE((*journal)->CreateSweep("golden-1", f.spec, f.episodes, 1000).ok());
-  auto leases = (*journal)->Lease("w", 1000, 1001, 600);
+  ASSERT_TRUE((*journal)->CreateSweep("golden-1", f.spec, f.episodes, At(1000)).ok());
+  auto leases = (*journal)->Lease("w", 1000, At(1001), absl::Seconds(600));
   ASSERT_TRUE(leases.ok());
   for (const auto& l : *leases) {
     size_t index = 0;
     while (f.episodes[index].episode_id() != l.episode.episode_id()) ++index;
     if (index >= committed) continue;
-    auto outcome = (*journal)->Commit(l.lease_id, *ResultOf(f, l.episode.episode_id()), 1002);
+    auto outcome = (*journal)->Commit(l.lease_id, *ResultOf(f, l.episode.episode_id()), At(1002));
     ASSERT_TRUE(outcome.ok()) << outcome.status();
   }
-  ASSERT_TRUE((*journal)->FinishIfComplete("golden-1", 1003.5).ok());
+  ASSERT_TRUE((*journal)->FinishIfComplete("golden-1", At(1003.5)).ok());
 }
 
 std::vector<Json> Lines(const std::string& text) {

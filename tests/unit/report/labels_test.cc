@@ -23,6 +23,7 @@
 #include "coordinator/report.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
+#include "tests/common/unix_time.h"
 #include "tests/unit/report/command.h"
 #include "nlohmann/json.hpp"
 #include "tests/unit/report/fixture.h"
@@ -65,17 +66,17 @@ void WriteRun(const Fixture& f, const fs::path& run) {
   fs::create_directories(run);
   auto journal = coordinator::Journal::Open((run / "journal.db").string());
   ASSERT_TRUE(journal.ok()) << journal.status();
-  ASSERT_TRUE((*journal)->CreateSweep("golden-1", f.spec, f.episodes, 1000).ok());
-  auto leases = (*journal)->Lease("w", 1000, 1001, 600);
+  ASSERT_TRUE((*journal)->CreateSweep("golden-1", f.spec, f.episodes, At(1000)).ok());
+  auto leases = (*journal)->Lease("w", 1000, At(1001), absl::Seconds(600));
   ASSERT_TRUE(leases.ok());
   for (const auto& l : *leases) {
     for (const v1::EpisodeResult& r : f.results) {
       if (r.episode_id() != l.episode.episode_id()) continue;
-      auto outcome = (*journal)->Commit(l.lease_id, r, 1002);
+      auto outcome = (*journal)->Commit(l.lease_id, r, At(1002));
       ASSERT_TRUE(outcome.ok()) << outcome.status();
     }
   }
-  ASSERT_TRUE((*journal)->FinishIfComplete("golden-1", 1003.5).ok());
+  ASSERT_TRUE((*journal)->FinishIfComplete("golden-1", At(1003.5)).ok());
 }
 
 // Every file `uavfarm plot RUN` and `uavfarm plot RUN --episode` write, and the exports.

@@ -17,6 +17,7 @@
 #include "coordinator/svg_png.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
+#include "tests/common/unix_time.h"
 #include "tests/unit/report/fixture.h"
 
 namespace uavfarm::report_test {
@@ -57,16 +58,16 @@ Journalled Journal(const fs::path& dir, const Fixture& f) {
   auto journal = coordinator::Journal::Open((dir / "journal.db").string());
   EXPECT_TRUE(journal.ok()) << journal.status();
   j.journal = *std::move(journal);
-  EXPECT_TRUE(j.journal->CreateSweep("golden-1", f.spec, f.episodes, kSubmitted).ok());
-  auto leases = j.journal->Lease("w1", 1000, kSubmitted + 1, 600);
+  EXPECT_TRUE(j.journal->CreateSweep("golden-1", f.spec, f.episodes, At(kSubmitted)).ok());
+  auto leases = j.journal->Lease("w1", 1000, At(kSubmitted + 1), absl::Seconds(600));
   EXPECT_TRUE(leases.ok());
   EXPECT_EQ(leases->size(), f.episodes.size());
   std::map<std::string, std::string> lease_of;
   for (const auto& l : *leases) lease_of[l.episode.episode_id()] = l.lease_id;
   for (const v1::EpisodeResult& r : f.results) {
-    EXPECT_TRUE(j.journal->Commit(lease_of[r.episode_id()], r, kSubmitted + 2).ok());
+    EXPECT_TRUE(j.journal->Commit(lease_of[r.episode_id()], r, At(kSubmitted + 2)).ok());
   }
-  EXPECT_TRUE(*j.journal->FinishIfComplete("golden-1", kFinished));
+  EXPECT_TRUE(*j.journal->FinishIfComplete("golden-1", At(kFinished)));
   j.row = *j.journal->GetSweep("golden-1");
   j.results = *j.journal->Results("golden-1");
   return j;

@@ -15,6 +15,7 @@
 #include "gmock/gmock.h"
 #include "nlohmann/json.hpp"
 #include "gtest/gtest.h"
+#include "tests/common/unix_time.h"
 #include "tests/unit/report/command.h"
 #include "tests/unit/report/fixture.h"
 #include "tests/unit/report/svg_text_boxes.h"
@@ -203,11 +204,11 @@ void WriteFixtureRun(const Fixture& f, const fs::path& run) {
   fs::create_directories(run);
   auto journal = coordinator::Journal::Open((run / "journal.db").string());
   ASSERT_TRUE(journal.ok());
-  ASSERT_TRUE((*journal)->CreateSweep("golden-1", f.spec, f.episodes, 1).ok());
-  auto leases = (*journal)->Lease("w", 1000, 2, 600);
+  ASSERT_TRUE((*journal)->CreateSweep("golden-1", f.spec, f.episodes, At(1)).ok());
+  auto leases = (*journal)->Lease("w", 1000, At(2), absl::Seconds(600));
   ASSERT_TRUE(leases.ok());
   for (const auto& l : *leases) {
-    ASSERT_TRUE((*journal)->Commit(l.lease_id, Result(f, l.episode.episode_id()), 3).ok());
+    ASSERT_TRUE((*journal)->Commit(l.lease_id, Result(f, l.episode.episode_id()), At(3)).ok());
   }
 }
 

@@ -16,6 +16,7 @@
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "nlohmann/json.hpp"
+#include "tests/common/unix_time.h"
 #include "tests/unit/report/fixture.h"
 
 namespace uavfarm::report_test {
@@ -39,17 +40,17 @@ class ViewerTest : public ::testing::Test {
     auto journal = coordinator::Journal::Open((dir_ / "journal.db").string());
     ASSERT_TRUE(journal.ok());
     journal_ = *std::move(journal);
-    ASSERT_TRUE(journal_->CreateSweep("golden-1", fixture_.spec, fixture_.episodes, 1).ok());
-    auto leases = journal_->Lease("w", 1000, 2, 600);
+    ASSERT_TRUE(journal_->CreateSweep("golden-1", fixture_.spec, fixture_.episodes, At(1)).ok());
+    auto leases = journal_->Lease("w", 1000, At(2), absl::Seconds(600));
     ASSERT_TRUE(leases.ok());
     for (const auto& l : *leases) {
       for (const v1::EpisodeResult& r : fixture_.results) {
         if (r.episode_id() == l.episode.episode_id()) {
-          ASSERT_TRUE(journal_->Commit(l.lease_id, r, 3).ok());
+          ASSERT_TRUE(journal_->Commit(l.lease_id, r, At(3)).ok());
         }
       }
     }
-    ASSERT_TRUE(journal_->FinishIfComplete("golden-1", 4).ok());
+    ASSERT_TRUE(journal_->FinishIfComplete("golden-1", At(4)).ok());
     coordinator::ViewerOptions options;
     options.port = 0;
     auto server = coordinator::ViewerServer::Start(journal_.get(), "golden-1", options);
@@ -203,7 +204,7 @@ TEST(ViewerRunningSweepTest, TheApiFollowsARunningSweep) {
   Fixture f = MakeFixture("m");
   auto journal = coordinator::Journal::Open((dir / "journal.db").string());
   ASSERT_TRUE(journal.ok());
-  ASSERT_TRUE((*journal)->CreateSweep("golden-1", f.spec, f.episodes, 1).ok());
+  ASSERT_TRUE((*journal)->CreateSweep("golden-1", f.spec, f.episodes, At(1)).ok());
   coordinator::ViewerOptions options;
   options.port = 0;
   auto server = coordinator::ViewerServer::Start(journal->get(), "golden-1", options);
@@ -214,12 +215,12 @@ TEST(ViewerRunningSweepTest, TheApiFollowsARunningSweep) {
     return res ? Json::parse(res->body)["counts"]["done"].get<int>() : -1;
   };
   EXPECT_EQ(done(), 0);
-  auto leases = (*journal)->Lease("w", 2, 2, 600);
+  auto leases = (*journal)->Lease("w", 2, At(2), absl::Seconds(600));
   ASSERT_TRUE(leases.ok() && leases->size() == 2u);
   for (const auto& l : *leases) {
     for (const v1::EpisodeResult& r : f.results) {
       if (r.episode_id() == l.episode.episode_id() && r.status() == v1::EPISODE_DONE) {
-        ASSERT_TRUE((*journal)->Commit(l.lease_id, r, 3).ok());
+        ASSERT_TRUE((*journal)->Commit(l.lease_id, r, At(3)).ok());
       }
     }
   }
