@@ -10,7 +10,7 @@
 //
 // Errors (the attempt could not be done): InvalidArgument/NotFound for a spec the worker cannot
 // run (unknown renderer, missing prompt file, no profile), the gateway's error when it stayed
-// unreachable past LlmClientOptions::unavailable_retry_s or refused (RESOURCE_EXHAUSTED budget,
+// unreachable past LlmClientOptions::unavailable_retry or refused (RESOURCE_EXHAUSTED budget,
 // FAILED_PRECONDITION replay miss), CANCELLED when `cancelled` turned true. Bad code, script
 // errors and NO verdicts are results. Thread-safe: one runner may run several episodes at once.
 #ifndef UAVFARM_SIM_WORKER_EPISODE_CLOSED_LOOP_H_

@@ -35,8 +35,8 @@ bool GatewayUnreachable(absl::StatusCode code) {
 }
 
 // Sleeps up to `seconds`, waking early when `cancelled` turns true.
-void SleepUnlessCancelled(double seconds, const std::atomic<bool>& cancelled) {
-  const absl::Time until = absl::Now() + absl::Seconds(seconds);
+void SleepUnlessCancelled(absl::Duration wait, const std::atomic<bool>& cancelled) {
+  const absl::Time until = absl::Now() + wait;
   while (!cancelled.load() && absl::Now() < until) {
     absl::SleepFor(std::min(absl::Milliseconds(50), until - absl::Now()));
   }
@@ -56,7 +56,7 @@ absl::StatusOr<v1::CompleteResponse> LlmClient::CallOnce(const v1::CompleteReque
   if (in_process_) {
     // A gateway in this process is always reached: whatever it answers, it answered.
     absl::StatusOr<v1::CompleteResponse> response =
-        in_process_(request, absl::Now() + absl::Seconds(options_.rpc_timeout_s));
+        in_process_(request, absl::Now() + options_.rpc_timeout);
     if (!response.ok()) {
       if (auto busy = response.status().GetPayload(kGatewayBusyPayload)) {
         failure->busy_retry_after = Milliseconds(std::string(*busy));
@@ -69,8 +69,7 @@ absl::StatusOr<v1::CompleteResponse> LlmClient::CallOnce(const v1::CompleteReque
   }
   grpc::ClientContext context;
   context.set_deadline(std::chrono::system_clock::now() +
-                       std::chrono::milliseconds(
-                           static_cast<int64_t>(options_.rpc_timeout_s * 1000)));
+                       std::chrono::milliseconds(absl::ToInt64Milliseconds(options_.rpc_timeout)));
   if (!options_.bearer_token.empty()) {
     context.AddMetadata("authorization", absl::StrCat("Bearer ", options_.bearer_token));
   }
@@ -94,7 +93,7 @@ absl::StatusOr<v1::CompleteResponse> LlmClient::Complete(
     const v1::CompleteRequest& request, const std::atomic<bool>& cancelled) const {
   absl::Time first_failure = absl::InfinitePast();
   absl::Time first_busy = absl::InfinitePast();
-  double backoff = options_.initial_backoff_s;
+  absl::Duration backoff = options_.initial_backoff;
   for (int attempt = 1;; ++attempt) {
     if (cancelled.load()) return absl::CancelledError("episode cancelled");
     absl::StatusOr<v1::CompleteResponse> response;
@@ -115,16 +114,17 @@ absl::StatusOr<v1::CompleteResponse> LlmClient::Complete(
       // Busy: not an outage, so it has its own, longer patience — the call's own deadline.
       const absl::Time now = absl::Now();
       if (first_busy == absl::InfinitePast()) first_busy = now;
-      const double waited = absl::ToDoubleSeconds(now - first_busy);
-      if (waited >= options_.rpc_timeout_s) {
-        return absl::Status(status.code(), absl::StrCat("gateway busy for ", static_cast<int>(waited),
+      const absl::Duration waited = now - first_busy;
+      if (waited >= options_.rpc_timeout) {
+        return absl::Status(status.code(), absl::StrCat("gateway busy for ",
+                                                        absl::ToInt64Seconds(waited),
                                                         " s after ", attempt, " tries: ",
                                                         status.message()));
       }
-      const double wait = std::clamp(absl::ToDoubleSeconds(*failure.busy_retry_after), backoff,
-                                     options_.max_backoff_s);
+      const absl::Duration wait =
+          std::clamp(*failure.busy_retry_after, backoff, options_.max_backoff);
       SleepUnlessCancelled(wait, cancelled);
-      backoff = std::min(backoff * 2, options_.max_backoff_s);
+      backoff = std::min(backoff * 2, options_.max_backoff);
       continue;
     }
     if (failure.final || !GatewayUnreachable(status.code())) {
@@ -132,14 +132,14 @@ absl::StatusOr<v1::CompleteResponse> LlmClient::Complete(
     }
     const absl::Time now = absl::Now();
     if (first_failure == absl::InfinitePast()) first_failure = now;
-    const double waited = absl::ToDoubleSeconds(now - first_failure);
-    if (waited >= options_.unavailable_retry_s) {
+    const absl::Duration waited = now - first_failure;
+    if (waited >= options_.unavailable_retry) {
       return absl::Status(status.code(), absl::StrCat("gateway unreachable for ",
-                                                      static_cast<int>(waited), " s after ",
+                                                      absl::ToInt64Seconds(waited), " s after ",
                                                       attempt, " tries: ", status.message()));
     }
-    SleepUnlessCancelled(std::min(backoff, options_.unavailable_retry_s - waited), cancelled);
-    backoff = std::min(backoff * 2, options_.max_backoff_s);
+    SleepUnlessCancelled(std::min(backoff, options_.unavailable_retry - waited), cancelled);
+    backoff = std::min(backoff * 2, options_.max_backoff);
   }
 }
 

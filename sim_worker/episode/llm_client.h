@@ -3,7 +3,7 @@
 //
 // A gateway that cannot be reached (UNAVAILABLE, or an RPC that timed out, without the
 // gateway's `x-should-retry: false` mark) is retried with capped exponential backoff until
-// `unavailable_retry_s` has passed since the first failure, so a gateway restart or a short
+// `unavailable_retry` has passed since the first failure, so a gateway restart or a short
 // outage costs time, never an episode. An error the gateway itself answered — also UNAVAILABLE
 // after it retried a failing provider, which a second layer of retries would only multiply —
 // and any other error are returned at once with the gRPC code mapped to the absl code
@@ -12,7 +12,7 @@
 // returned at once. One answer is not final: a gateway whose admission queue is full says
 // "busy, come back in D" (RESOURCE_EXHAUSTED without the final mark, with `retry-after-ms`;
 // in-process: kGatewayBusyPayload), and the call waits that long (at least the backoff, at most
-// max_backoff_s) and tries again, for up to rpc_timeout_s — an overloaded gateway slows the
+// max_backoff) and tries again, for up to rpc_timeout — an overloaded gateway slows the
 // episodes, it does not fail them.
 // CANCELLED is returned as soon as `cancelled` turns true, also during a backoff wait.
 // While a call is out, the calling thread's CPU slot (cpu_slots.h) is given back, so a thread
@@ -40,11 +40,12 @@ namespace uavfarm::episode {
 inline constexpr char kGatewayBusyPayload[] = "type.uavfarm.dev/llm_client.busy_retry_after_ms";
 
 struct LlmClientOptions {
-  double unavailable_retry_s = 60;  // Keep retrying an unreachable gateway this long.
-  double initial_backoff_s = 0.25;  // First wait after a failure.
-  double max_backoff_s = 5;         // Largest wait between tries.
-  double rpc_timeout_s = 900;       // Deadline of one Complete RPC (the gateway's own queueing
-                                    // and retries happen inside it).
+  // Keep retrying an unreachable gateway this long.
+  absl::Duration unavailable_retry = absl::Seconds(60);
+  absl::Duration initial_backoff = absl::Milliseconds(250);  // First wait after a failure.
+  absl::Duration max_backoff = absl::Seconds(5);             // Largest wait between tries.
+  // Deadline of one Complete RPC (the gateway's own queueing and retries happen inside it).
+  absl::Duration rpc_timeout = absl::Seconds(900);
   std::string bearer_token;         // Sent as "authorization: Bearer ..." when non-empty.
   // Called after every successful call that waited off this CPU (the worker sizes its episodes
   // in flight by the gateway's queueing, CompleteResponse.queued_s; a call that computed here
@@ -56,7 +57,7 @@ struct LlmClientOptions {
 };
 
 // A gateway in this very process, called without RPC: the request, and the deadline an RPC
-// would carry (now + rpc_timeout_s).
+// would carry (now + rpc_timeout).
 using InProcessGateway = std::function<absl::StatusOr<v1::CompleteResponse>(
     const v1::CompleteRequest& request, absl::Time deadline)>;
 

@@ -82,10 +82,10 @@ v1::EpisodeSpec Spec(const std::string& method_name, int cap, std::vector<int> r
 RunnerOptions FastOptions() {
   RunnerOptions o;
   o.worker_id = "w-test";
-  o.llm.unavailable_retry_s = 5;
-  o.llm.initial_backoff_s = 0.05;
-  o.llm.max_backoff_s = 0.2;
-  o.llm.rpc_timeout_s = 20;
+  o.llm.unavailable_retry = absl::Seconds(5);
+  o.llm.initial_backoff = absl::Seconds(0.05);
+  o.llm.max_backoff = absl::Seconds(0.2);
+  o.llm.rpc_timeout = absl::Seconds(20);
   return o;
 }
 
@@ -553,7 +553,7 @@ TEST(ClosedLoopTest, SurvivesAGatewayOutage) {
     late = std::make_unique<ScriptedGateway>(Replies({kCorrect}, "North"), address);
   });
   RunnerOptions options = FastOptions();
-  options.llm.unavailable_retry_s = 10;
+  options.llm.unavailable_retry = absl::Seconds(10);
   std::unique_ptr<EpisodeRunner> runner = MakeClosedLoopRunner(MakeGatewayChannel(address), options);
   std::atomic<bool> cancelled{false};
   absl::StatusOr<v1::EpisodeResult> r = runner->Run(Spec("clgsce", 1), cancelled);
@@ -565,7 +565,7 @@ TEST(ClosedLoopTest, SurvivesAGatewayOutage) {
 
 TEST(ClosedLoopTest, GatewayThatStaysDownFailsTheAttempt) {
   RunnerOptions options = FastOptions();
-  options.llm.unavailable_retry_s = 0.5;
+  options.llm.unavailable_retry = absl::Seconds(0.5);
   std::unique_ptr<EpisodeRunner> runner = MakeClosedLoopRunner(
       // A reserved port: nothing listens there, and nothing else can start to.
       grpc::CreateChannel(absl::StrCat("127.0.0.1:", ReservePort()),
@@ -583,7 +583,7 @@ TEST(ClosedLoopTest, GatewayThatStaysDownFailsTheAttempt) {
 TEST(ClosedLoopTest, AProviderThatKeepsFailingIsRetriedOnlyByTheGateway) {
   ScriptedGateway gw([](const v1::CompleteRequest&, int) -> std::string { return kProviderError; });
   RunnerOptions options = FastOptions();
-  options.llm.unavailable_retry_s = 600;
+  options.llm.unavailable_retry = absl::Seconds(600);
   std::unique_ptr<EpisodeRunner> runner = MakeClosedLoopRunner(gw.Channel(), options);
   std::atomic<bool> cancelled{false};
   absl::StatusOr<v1::EpisodeResult> r = runner->Run(Spec("clgsce", 1), cancelled);
@@ -605,7 +605,7 @@ TEST(ClosedLoopTest, InProcessGatewayRunsTheSameEpisodeAndErrorsAsOverRpc) {
   ClosedLoopRunner runner(
       [&](const v1::CompleteRequest& request,
           absl::Time deadline) -> absl::StatusOr<v1::CompleteResponse> {
-        EXPECT_GT(deadline, absl::Now() + absl::Seconds(FastOptions().llm.rpc_timeout_s - 5));
+        EXPECT_GT(deadline, absl::Now() + FastOptions().llm.rpc_timeout - absl::Seconds(5));
         return local.Core().Complete(request, deadline);
       },
       FastOptions());

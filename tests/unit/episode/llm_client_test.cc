@@ -58,9 +58,10 @@ TEST(LlmClientTest, AFullAdmissionQueueIsWaitedOutNotFailed) {
   ASSERT_TRUE(server.ok()) << server.status();
 
   LlmClientOptions client_options;
-  client_options.initial_backoff_s = 0.02;
-  client_options.max_backoff_s = 0.1;
-  client_options.unavailable_retry_s = 1;  // An outage's patience; being busy has its own.
+  client_options.initial_backoff = absl::Seconds(0.02);
+  client_options.max_backoff = absl::Seconds(0.1);
+  // An outage's patience; being busy has its own.
+  client_options.unavailable_retry = absl::Seconds(1);
   LlmClient client(grpc::CreateChannel((*server)->grpc_target(), grpc::InsecureChannelCredentials()),
                    client_options);
   std::atomic<bool> cancelled{false};
@@ -94,8 +95,8 @@ TEST(LlmClientTest, AFullAdmissionQueueIsWaitedOutNotFailed) {
 TEST(LlmClientTest, AnInProcessBusyAnswerIsRetriedAndOtherErrorsAreNot) {
   int calls = 0;
   LlmClientOptions options;
-  options.initial_backoff_s = 0.01;
-  options.max_backoff_s = 0.02;
+  options.initial_backoff = absl::Seconds(0.01);
+  options.max_backoff = absl::Seconds(0.02);
   LlmClient busy_twice(
       [&](const v1::CompleteRequest&, absl::Time) -> absl::StatusOr<v1::CompleteResponse> {
         if (++calls <= 2) {

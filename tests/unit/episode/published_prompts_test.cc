@@ -164,10 +164,10 @@ nlohmann::json RunPublished(const std::string& name, const std::string& script,
 RunnerOptions FastOptions() {
   RunnerOptions o;
   o.worker_id = "w-test";
-  o.llm.unavailable_retry_s = 5;
-  o.llm.initial_backoff_s = 0.05;
-  o.llm.max_backoff_s = 0.2;
-  o.llm.rpc_timeout_s = 20;
+  o.llm.unavailable_retry = absl::Seconds(5);
+  o.llm.initial_backoff = absl::Seconds(0.05);
+  o.llm.max_backoff = absl::Seconds(0.2);
+  o.llm.rpc_timeout = absl::Seconds(20);
   return o;
 }
 

@@ -48,7 +48,7 @@ TEST(SyntheticMethodsTest, AllFourMethodsRunOnThePublishedAdvancedSuite) {
   ASSERT_NE(gw, nullptr);
   RunnerOptions options;
   options.worker_id = "synthetic-test";
-  options.llm.unavailable_retry_s = 5;
+  options.llm.unavailable_retry = absl::Seconds(5);
   std::unique_ptr<EpisodeRunner> runner = MakeClosedLoopRunner(
       grpc::CreateChannel(gw->grpc_target(), grpc::InsecureChannelCredentials()), options);
   std::atomic<bool> cancelled{false};
@@ -131,7 +131,7 @@ TEST(SyntheticMethodsTest, AGeneratorCappedByMaxTokensIsRecordedAsTruncated) {
   ASSERT_NE(gw, nullptr);
   RunnerOptions options;
   options.worker_id = "synthetic-test";
-  options.llm.unavailable_retry_s = 5;
+  options.llm.unavailable_retry = absl::Seconds(5);
   std::unique_ptr<EpisodeRunner> runner = MakeClosedLoopRunner(
       grpc::CreateChannel(gw->grpc_target(), grpc::InsecureChannelCredentials()), options);
   std::atomic<bool> cancelled{false};
