@@ -142,7 +142,7 @@ int main(int argc, char** argv) {
                          absl::StrFormat("signal %d: draining calls (up to %gs)", received,
                                          absl::GetFlag(FLAGS_shutdown_grace)));
   if (metrics) metrics->Stop();
-  (*server)->Shutdown(absl::GetFlag(FLAGS_shutdown_grace));
+  (*server)->Shutdown(absl::Seconds(absl::GetFlag(FLAGS_shutdown_grace)));
   server->reset();  // Closes the journal: the WAL is checkpointed into the journal file.
   uavfarm::base::LogInfo("coordinator", absl::StrCat("journal ", absl::GetFlag(FLAGS_journal),
                                                      " closed; stopped"));

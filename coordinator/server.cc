@@ -69,15 +69,15 @@ absl::StatusOr<std::unique_ptr<CoordinatorServer>> CoordinatorServer::Start(
   return server;
 }
 
-void CoordinatorServer::Shutdown(double grace_s) {
+void CoordinatorServer::Shutdown(absl::Duration grace) {
   if (shut_down_) return;
   shut_down_ = true;
   service_->Shutdown();
-  rpc_->Shutdown(grace_s);
+  rpc_->Shutdown(grace);
 }
 
 CoordinatorServer::~CoordinatorServer() {
-  if (rpc_) Shutdown(0);
+  if (rpc_) Shutdown(absl::ZeroDuration());
 }
 
 }  // namespace uavfarm::coordinator

@@ -13,6 +13,7 @@
 #include <string>
 
 #include "absl/status/statusor.h"
+#include "absl/time/time.h"
 #include "base/rpc/rpc_server.h"
 #include "coordinator/journal.h"
 #include "coordinator/service.h"
@@ -36,8 +37,8 @@ class CoordinatorServer {
   CoordinatorService* service() { return service_.get(); }
   Journal* journal() { return journal_.get(); }
   // Reports NOT_SERVING, ends WatchSweep streams, stops accepting calls and waits up to
-  // `grace_s` for calls in flight (a report being committed finishes its transaction).
-  void Shutdown(double grace_s = 2);
+  // `grace` for calls in flight (a report being committed finishes its transaction).
+  void Shutdown(absl::Duration grace = absl::Seconds(2));
   void Wait() { rpc_->Wait(); }
 
  private:

@@ -153,12 +153,12 @@ void RpcServer::SetServing(bool serving) {
   }
 }
 
-void RpcServer::Shutdown(double grace_s) {
+void RpcServer::Shutdown(absl::Duration grace) {
   if (shut_down_) return;
   shut_down_ = true;
   SetServing(false);
   if (server_) {  // Null only when Start() failed to listen.
-    server_->Shutdown(After(absl::Seconds(std::max(0.0, grace_s))));
+    server_->Shutdown(After(std::max(absl::ZeroDuration(), grace)));
     server_->Wait();
   }
   if (health_server_) {
@@ -167,7 +167,7 @@ void RpcServer::Shutdown(double grace_s) {
   }
 }
 
-RpcServer::~RpcServer() { Shutdown(0); }
+RpcServer::~RpcServer() { Shutdown(absl::ZeroDuration()); }
 
 const char* HealthStateName(HealthState state) {
   switch (state) {

@@ -6,7 +6,7 @@
 // Contract: Start() returns once both ports accept calls and report SERVING, overall ("") and
 // for each name in `health_names`. Shutdown() first reports NOT_SERVING (so readiness probes
 // take the instance out of rotation), then stops accepting calls, lets calls in flight finish
-// for up to `grace_s` and cancels the rest. The token of RpcServerOptions::security is *not*
+// for up to `grace` and cancels the rest. The token of RpcServerOptions::security is *not*
 // checked here: each service checks it (CallGuard); health and reflection answer without one.
 #ifndef UAVFARM_BASE_RPC_RPC_SERVER_H_
 #define UAVFARM_BASE_RPC_RPC_SERVER_H_
@@ -47,7 +47,7 @@ class RpcServer {
   std::shared_ptr<grpc::Channel> InProcessChannel() const;
 
   void SetServing(bool serving);
-  void Shutdown(double grace_s);
+  void Shutdown(absl::Duration grace);
   void Wait() { server_->Wait(); }
 
  private:

@@ -264,7 +264,7 @@ int main(int argc, char** argv) {
   if (server) server->SetServing(false);
   loop.Stop(/*drain=*/true);
   JoinWithinDrainTimeout(loop, loop_thread, worker_id);
-  if (server) server->Shutdown(2);
+  if (server) server->Shutdown(absl::Seconds(2));
   const int reported = loop.episodes_reported();
   uavfarm::base::LogInfo("worker", absl::StrCat("stopped after ", reported, " episodes"),
                          {{"worker", worker_id}});

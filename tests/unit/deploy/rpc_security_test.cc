@@ -222,7 +222,7 @@ TEST_F(RpcSecurityTest, HealthOnBothPortsAndReflectionOnTheMainPort) {
 
   // Shutdown reports NOT_SERVING before it stops accepting calls; afterwards nothing answers.
   const std::string health_address = server->health_address();
-  server->Shutdown(1);
+  server->Shutdown(absl::Seconds(1));
   EXPECT_EQ(CheckHealth(grpc::CreateChannel(health_address, grpc::InsecureChannelCredentials()),
                         "", absl::Seconds(1)),
             HealthState::kUnreachable);
